@@ -1,0 +1,171 @@
+"""Base class of the orthoglide FMUs: variables from a declarative table, a complete
+modelDescription (units, ranges, descriptions, ModelStructure with dependencies), and parameter
+validation that names the parameter through the FMU logger before failing.
+
+pythonfmu 0.7.0 writes no units, no InitialUnknowns and no dependencies; :meth:`to_xml` adds them
+at build time so that ``fmpy validate`` reports no problem (DESIGN.md §4).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, ClassVar, Optional
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.variables import Boolean, Integer, Real, String
+
+from .build_info import check_same_build
+from .variables import UNITS, Var
+
+__all__ = ["DescribedSlave", "FmuParameterError"]
+
+_PYTHONFMU_TYPES = {"real": Real, "integer": Integer, "boolean": Boolean, "string": String}
+_CAUSALITY = {
+    "parameter": Fmi2Causality.parameter,
+    "input": Fmi2Causality.input,
+    "output": Fmi2Causality.output,
+}
+
+
+class FmuParameterError(ValueError):
+    """A parameter or input of the FMU is invalid (already logged through the FMU logger)."""
+
+
+class DescribedSlave(Fmi2Slave):
+    """pythonfmu slave whose variables come from :attr:`VARIABLES`.
+
+    Subclasses set ``VARIABLES`` (a tuple of :class:`Var`), ``FEEDTHROUGH`` (whether the outputs
+    depend on the inputs of the same communication point), ``DESCRIPTION``, and implement
+    :meth:`initialize_model` (build the plain model from the parameters; raise ``ValueError`` with
+    a message naming the parameter) and ``do_step``.
+    """
+
+    VARIABLES: ClassVar[tuple[Var, ...]] = ()
+    FEEDTHROUGH: ClassVar[bool] = False
+    DESCRIPTION: ClassVar[str] = ""
+    STEP_SIZE: ClassVar[float] = 2.5e-3
+    STOP_TIME: ClassVar[float] = 1.0
+
+    author = "orthoglide-fmi"
+    license = "MIT"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.description = self.DESCRIPTION
+        self.version = "0.1.0"
+        self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=self.STOP_TIME,
+                                                    step_size=self.STEP_SIZE)
+        for var in self.VARIABLES:
+            getter = self.output_getter(var.name) if var.kind == "output" else None
+            if getter is None:
+                setattr(self, var.name, var.start)
+            self.register_variable(self._pythonfmu_variable(var, getter))
+
+    # -- hooks for subclasses ------------------------------------------------------------------
+    def output_getter(self, name: str) -> Optional[Callable[[], Any]]:
+        """Getter of an output computed when read (direct feedthrough); None for a plain attribute."""
+        return None
+
+    def initialize_model(self) -> None:
+        """Build the model from the parameters; raise ValueError naming a bad parameter."""
+
+    # -- FMI callbacks -------------------------------------------------------------------------
+    def exit_initialization_mode(self):
+        message = check_same_build(self.resources)
+        if message:
+            self.fail(message)
+        self.check_declared_ranges()
+        try:
+            self.initialize_model()
+        except ValueError as err:
+            self.fail(f"{self.__class__.__name__} '{self.instance_name}': {err}")
+
+    # -- helpers -------------------------------------------------------------------------------
+    def fail(self, message: str) -> None:
+        """Log ``message`` as fmi2Error and raise (pythonfmu turns the exception into fmi2Fatal)."""
+        self.log(message, Fmi2Status.error)
+        raise FmuParameterError(message)
+
+    def reject_step(self, message: str) -> bool:
+        """Log ``message`` as fmi2Error; ``do_step`` returns the result (False gives fmi2Discard)."""
+        self.log(message, Fmi2Status.error)
+        return False
+
+    def check_declared_ranges(self) -> None:
+        """Every Real/Integer parameter finite and inside its declared [min, max]."""
+        for var in self.VARIABLES:
+            if var.kind != "parameter" or var.type not in ("real", "integer"):
+                continue
+            value = getattr(self, var.name)
+            unit = f" {var.unit}" if var.unit and var.unit != "1" else ""
+            if isinstance(value, float) and not math.isfinite(value):
+                self.fail(f"parameter {var.name} = {value!r}{unit} must be a finite number")
+            low = -math.inf if var.min is None else var.min
+            high = math.inf if var.max is None else var.max
+            if not low <= value <= high:
+                self.fail(f"parameter {var.name} = {value!r}{unit} is outside the allowed range "
+                          f"[{low}, {high}]{unit}")
+
+    def _pythonfmu_variable(self, var: Var, getter):
+        kwargs = dict(causality=_CAUSALITY[var.kind], description=var.description)
+        if var.kind == "parameter":
+            kwargs["variability"] = Fmi2Variability.tunable if var.tunable else Fmi2Variability.fixed
+        elif var.type in ("integer", "boolean", "string"):
+            kwargs["variability"] = Fmi2Variability.discrete
+        if getter is not None:
+            kwargs["getter"] = getter
+        return _PYTHONFMU_TYPES[var.type](var.name, **kwargs)
+
+    # -- modelDescription ----------------------------------------------------------------------
+    def to_xml(self, model_options: dict = dict()) -> Element:
+        root = super().to_xml(model_options)
+        info = {v.name: v for v in self.VARIABLES}
+        scalar_variables = root.find("ModelVariables").findall("ScalarVariable")
+        used_units = []
+        index_of = {}
+        for index, element in enumerate(scalar_variables, start=1):
+            var = info[element.get("name")]
+            index_of[var.name] = index
+            typed = element[0]
+            if var.unit is not None:
+                typed.set("unit", var.unit)
+                if var.unit not in used_units:
+                    used_units.append(var.unit)
+            if var.min is not None:
+                typed.set("min", repr(float(var.min)) if var.type == "real" else str(int(var.min)))
+            if var.max is not None:
+                typed.set("max", repr(float(var.max)) if var.type == "real" else str(int(var.max)))
+        _insert_unit_definitions(root, used_units)
+        _write_model_structure(root, self.VARIABLES, index_of, self.FEEDTHROUGH)
+        return root
+
+
+def _insert_unit_definitions(root: Element, units: list[str]) -> None:
+    definitions = Element("UnitDefinitions")
+    for name in units:
+        unit = SubElement(definitions, "Unit", name=name)
+        SubElement(unit, "BaseUnit", {k: str(v) for k, v in UNITS[name].items()})
+    position = list(root).index(root.find("CoSimulation")) + 1
+    root.insert(position, definitions)
+
+
+def _write_model_structure(root: Element, variables, index_of: dict, feedthrough: bool) -> None:
+    structure = root.find("ModelStructure")
+    for child in list(structure):
+        structure.remove(child)
+    outputs = [v for v in variables if v.kind == "output"]
+    inputs = [v for v in variables if v.kind == "input"]
+    if not outputs:
+        return
+    depends = " ".join(str(index_of[v.name]) for v in inputs) if feedthrough else ""
+    outputs_node = SubElement(structure, "Outputs")
+    initial_node = SubElement(structure, "InitialUnknowns")
+    for var in outputs:
+        attrib = {"index": str(index_of[var.name]), "dependencies": depends}
+        if depends:
+            attrib["dependenciesKind"] = " ".join("dependent" for _ in inputs)
+        SubElement(outputs_node, "Unknown", attrib)
+        SubElement(initial_node, "Unknown", {"index": str(index_of[var.name])})

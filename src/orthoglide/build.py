@@ -1,0 +1,106 @@
+"""Build every FMU of the project with pythonfmu and write ``fmus/manifest.json``.
+
+Each FMU bundles the same model packages (``orthoglide_model``, ``orthoglide_control``,
+``fmu_support``) and a build-info file with their source hash, so that FMUs of different builds are
+refused when mixed in one process. The build is staged in a temporary folder and moved into place
+only when every FMU has passed ``fmpy.validation.validate_fmu``: a failed build leaves the previous
+FMUs untouched.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import shutil
+import tempfile
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Callable, Iterable
+
+from fmpy.validation import validate_fmu
+from pythonfmu import FmuBuilder
+
+import fmu_support
+from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_hash
+
+__all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "BuildError", "SRC_ROOT"]
+
+SRC_ROOT = Path(fmu_support.__file__).resolve().parent.parent
+
+
+class BuildError(RuntimeError):
+    """An FMU could not be built or does not validate."""
+
+
+@dataclass(frozen=True)
+class FmuSource:
+    """One FMU: its model identifier and the pythonfmu script (relative to ``src/``)."""
+
+    model_identifier: str
+    script: str
+
+
+FMU_SOURCES: tuple[FmuSource, ...] = (
+    FmuSource("OrthoglidePlant", "plant_fmu/OrthoglidePlant.py"),
+)
+
+# Hooks that write extra resources (e.g. the offline RST designs) into a staging folder; each
+# returns the list of paths to bundle. Registered by the modules that own those resources.
+RESOURCE_WRITERS: list[Callable[[Path], list[Path]]] = []
+
+
+def _versions() -> dict[str, str]:
+    names = ("pythonfmu", "fmpy", "numpy", "scipy", "control", "cvxpy", "clarabel")
+    versions = {"python": platform.python_version()}
+    for name in names:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
+               progress: Callable[[str], None] = print) -> dict:
+    """Build the FMUs into ``out_dir`` and return the manifest written beside them.
+
+    Parameters
+    ----------
+    out_dir : path
+        Destination folder (created).
+    only : iterable of str, optional
+        Model identifiers to build (default: all of :data:`FMU_SOURCES`).
+    progress : callable
+        Receives one line per built FMU.
+    """
+    out_dir = Path(out_dir)
+    wanted = [s for s in FMU_SOURCES if only is None or s.model_identifier in set(only)]
+    unknown = set(only or ()) - {s.model_identifier for s in FMU_SOURCES}
+    if unknown:
+        raise BuildError(f"unknown FMU(s) {sorted(unknown)}; available: "
+                         f"{[s.model_identifier for s in FMU_SOURCES]}")
+    packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
+    digest = source_hash(packages)
+    manifest = {"source_hash": digest, "versions": _versions(), "fmus": {}}
+    with tempfile.TemporaryDirectory(prefix="orthoglide_build_") as tmp:
+        tmp = Path(tmp)
+        staging, resources = tmp / "fmus", tmp / "resources"
+        staging.mkdir()
+        resources.mkdir()
+        info = resources / BUILD_INFO_FILE
+        info.write_text(json.dumps({"source_hash": digest}, indent=2))
+        extra = [path for writer in RESOURCE_WRITERS for path in writer(resources)]
+        for source in wanted:
+            fmu = FmuBuilder.build_FMU(SRC_ROOT / source.script, dest=staging,
+                                       project_files=[*packages, info, *extra])
+            problems = validate_fmu(str(fmu))
+            if problems:
+                raise BuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))
+            manifest["fmus"][source.model_identifier] = {"file": fmu.name, "script": source.script}
+            progress(f"built {fmu.name}")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for fmu in staging.glob("*.fmu"):
+            shutil.move(str(fmu), out_dir / fmu.name)
+    (out_dir / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest

@@ -1,0 +1,215 @@
+"""Inverse and direct dynamic models (eq. 1, 19, 20) with actuator friction and gravity.
+
+Mechanical model (physically consistent, energy-conserving):
+
+- per axis a carriage plus the reflected rotor/screw inertia, ``m_a``, translating along e_i;
+- per leg a slender bar of mass ``m_l`` between the carriage B_i = q_i e_i and the platform C = p,
+  kinetic energy ``m_l/6 (v_B² + v_B·v_C + v_C²)``, centre of mass at mid-length;
+- the platform (with tool and the optional extra load) of mass ``m_p``;
+- gravity ``g`` along -y; viscous + smoothed Coulomb friction ``f_v q̇ + f_c tanh(q̇/v_ε)`` per actuator.
+
+With v = (q̇, ṗ) the kinetic energy is ``½ vᵀ M v`` with the constant matrix
+``M = [[m_q I, μ I], [μ I, m_P I]]``, ``m_q = m_a + m_l/3``, ``μ = m_l/6``, ``m_P = m_p + m_l``.
+Projecting on the admissible velocities ``v = [K; I] ṗ`` (K = J⁻¹) gives the Cartesian direct
+dynamics of eq. 20, ``p̈ = A_p⁻¹ [J⁻ᵀ Γ - h_p]``, with
+``A_p = m_q KᵀK + μ (K + Kᵀ) + m_P I`` and ``h_p = Kᵀ(m_q c + F_f - G_q) + μ c - G_p``, c from eq. 19.
+In actuator space (eq. 1), ``Γ = A(q) q̈ + h(q, q̇)`` with ``A = m_q I + μ (J + Jᵀ) + m_P JᵀJ``.
+
+Scalar float math on 3-tuples: this is the plant's right-hand side (hot path, DESIGN.md §5).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from .geometry import dgm, igm, leg_radii
+from .kinematics import inv3, inverse_jacobian_from_radii, matvec3, second_order_term, tmatvec3
+from .parameters import RobotParameters
+
+__all__ = [
+    "friction_force",
+    "platform_acceleration",
+    "joint_acceleration",
+    "inverse_dynamics",
+    "mass_matrix",
+    "mechanical_energy",
+    "gravity_compensation",
+]
+
+Vec3 = tuple[float, float, float]
+
+
+def friction_force(qd: Sequence[float], params: RobotParameters) -> Vec3:
+    """Actuator friction F_f [N] opposing q̇ [m/s]: ``f_v q̇ + f_c tanh(q̇ / v_ε)``.
+
+    The Coulomb term is smoothed by tanh so that the right-hand side stays continuous; its slope at
+    rest, f_c/v_ε, sets the stiffness of the plant (DESIGN.md §2).
+    """
+    fv, fc, ve = params.viscous_friction, params.coulomb_friction, params.friction_velocity
+    return (
+        fv * qd[0] + fc * math.tanh(qd[0] / ve),
+        fv * qd[1] + fc * math.tanh(qd[1] / ve),
+        fv * qd[2] + fc * math.tanh(qd[2] / ve),
+    )
+
+
+def _masses(params: RobotParameters, load_mass: float) -> tuple[float, float, float, float, float]:
+    """(m_q, μ, m_P, gravity force on the y actuator [N], gravity force on the platform [N])."""
+    ml = params.leg_mass
+    ma = params.actuator_mass
+    mp = params.platform_mass + load_mass
+    g = params.gravity
+    return (ma + ml / 3.0, ml / 6.0, mp + ml, g * (ma + 0.5 * ml), g * (mp + 1.5 * ml))
+
+
+def _solve_sym3(a, b, c, d, e, f, r1, r2, r3) -> Vec3:
+    """Solve [[a,b,c],[b,d,e],[c,e,f]] x = r by cofactors."""
+    c11 = d * f - e * e
+    c12 = c * e - b * f
+    c13 = b * e - c * d
+    c22 = a * f - c * c
+    c23 = b * c - a * e
+    c33 = a * d - b * b
+    s = 1.0 / (a * c11 + b * c12 + c * c13)
+    return (
+        (c11 * r1 + c12 * r2 + c13 * r3) * s,
+        (c12 * r1 + c22 * r2 + c23 * r3) * s,
+        (c13 * r1 + c23 * r2 + c33 * r3) * s,
+    )
+
+
+def platform_acceleration(
+    p: Sequence[float],
+    pd: Sequence[float],
+    force: Sequence[float],
+    params: RobotParameters,
+    load_mass: float = 0.0,
+) -> Vec3:
+    """Direct dynamic model (eq. 20): platform acceleration p̈ [m/s²].
+
+    Parameters
+    ----------
+    p, pd : sequence of 3 float
+        Platform position [m] and velocity [m/s].
+    force : sequence of 3 float
+        Actuator forces Γ [N].
+    params : RobotParameters
+        The robot (the plant uses its "true" parameters).
+    load_mass : float
+        Extra mass carried by the platform [kg].
+    """
+    rho = leg_radii(p, params)
+    K = inverse_jacobian_from_radii(p, rho)
+    qd = matvec3(K, pd)
+    c = second_order_term(rho, pd, qd)
+    mq, mu, mP, wq, wp = _masses(params, load_mass)
+    ff = friction_force(qd, params)
+    # f = Γ - F_f + G_q - m_q c, with G_q = (0, -wq, 0)
+    f = (force[0] - ff[0] - mq * c[0], force[1] - ff[1] - wq - mq * c[1], force[2] - ff[2] - mq * c[2])
+    r = tmatvec3(K, f)
+    (k11, k12, k13), (k21, k22, k23), (k31, k32, k33) = K
+    # A_p = m_q KᵀK + μ (K + Kᵀ) + m_P I (symmetric)
+    a11 = mq * (k11 * k11 + k21 * k21 + k31 * k31) + 2.0 * mu * k11 + mP
+    a22 = mq * (k12 * k12 + k22 * k22 + k32 * k32) + 2.0 * mu * k22 + mP
+    a33 = mq * (k13 * k13 + k23 * k23 + k33 * k33) + 2.0 * mu * k33 + mP
+    a12 = mq * (k11 * k12 + k21 * k22 + k31 * k32) + mu * (k12 + k21)
+    a13 = mq * (k11 * k13 + k21 * k23 + k31 * k33) + mu * (k13 + k31)
+    a23 = mq * (k12 * k13 + k22 * k23 + k32 * k33) + mu * (k23 + k32)
+    return _solve_sym3(
+        a11, a12, a13, a22, a23, a33,
+        r[0] - mu * c[0], r[1] - mu * c[1] - wp, r[2] - mu * c[2],
+    )
+
+
+def joint_acceleration(
+    p: Sequence[float],
+    pd: Sequence[float],
+    force: Sequence[float],
+    params: RobotParameters,
+    load_mass: float = 0.0,
+) -> Vec3:
+    """Actuator accelerations q̈ = K p̈ + c [m/s²] (eq. 19) of the direct dynamics."""
+    rho = leg_radii(p, params)
+    K = inverse_jacobian_from_radii(p, rho)
+    qd = matvec3(K, pd)
+    c = second_order_term(rho, pd, qd)
+    pdd = platform_acceleration(p, pd, force, params, load_mass)
+    Kp = matvec3(K, pdd)
+    return (Kp[0] + c[0], Kp[1] + c[1], Kp[2] + c[2])
+
+
+def inverse_dynamics(
+    q: Sequence[float],
+    qd: Sequence[float],
+    qdd: Sequence[float],
+    params: RobotParameters,
+    load_mass: float = 0.0,
+    friction_velocity: Sequence[float] | None = None,
+) -> Vec3:
+    """Inverse dynamic model (eq. 1): actuator forces Γ = A(q) q̈ + h(q, q̇) [N].
+
+    Parameters
+    ----------
+    q, qd, qdd : sequence of 3 float
+        Actuator positions [m], velocities [m/s] and accelerations [m/s²].
+    params : RobotParameters
+        The model (the controllers use the nominal set with an identified friction estimate).
+    load_mass : float
+        Extra platform mass [kg].
+    friction_velocity : sequence of 3 float, optional
+        Velocity [m/s] fed to the friction model; defaults to ``qd``.
+
+    Notes
+    -----
+    Evaluated as ``Γ = m_q q̈ + F_f - G_q + μ Jᵀ q̈ + μ p̈ + Jᵀ(m_P p̈ - G_p)`` with ``p̈ = J (q̈ - c)``,
+    which is ``Jᵀ(A_p p̈ + h_p)`` written without forming A_p.
+    """
+    p = dgm(q, params)
+    rho = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
+    J = inv3(inverse_jacobian_from_radii(p, rho))
+    pd = matvec3(J, qd)
+    c = second_order_term(rho, pd, qd)
+    pdd = matvec3(J, (qdd[0] - c[0], qdd[1] - c[1], qdd[2] - c[2]))
+    mq, mu, mP, wq, wp = _masses(params, load_mass)
+    ff = friction_force(qd if friction_velocity is None else friction_velocity, params)
+    v = (mu * qdd[0] + mP * pdd[0], mu * qdd[1] + mP * pdd[1] + wp, mu * qdd[2] + mP * pdd[2])
+    Jv = tmatvec3(J, v)
+    return (
+        mq * qdd[0] + ff[0] + mu * pdd[0] + Jv[0],
+        mq * qdd[1] + ff[1] + wq + mu * pdd[1] + Jv[1],
+        mq * qdd[2] + ff[2] + mu * pdd[2] + Jv[2],
+    )
+
+
+def mass_matrix(q: Sequence[float], params: RobotParameters, load_mass: float = 0.0):
+    """Actuator-space inertia matrix A(q) = m_q I + μ (J + Jᵀ) + m_P JᵀJ [kg] (rows)."""
+    p = dgm(q, params)
+    rho = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
+    J = inv3(inverse_jacobian_from_radii(p, rho))
+    mq, mu, mP, _, _ = _masses(params, load_mass)
+    return tuple(
+        tuple(
+            (mq if i == j else 0.0) + mu * (J[i][j] + J[j][i]) + mP * sum(J[k][i] * J[k][j] for k in range(3))
+            for j in range(3)
+        )
+        for i in range(3)
+    )
+
+
+def mechanical_energy(p: Sequence[float], pd: Sequence[float], params: RobotParameters,
+                      load_mass: float = 0.0) -> float:
+    """Kinetic plus potential energy [J] (potential zero at q_2 = 0, p_y = 0)."""
+    rho = leg_radii(p, params)
+    K = inverse_jacobian_from_radii(p, rho)
+    qd = matvec3(K, pd)
+    q = igm(p, params)
+    mq, mu, mP, wq, wp = _masses(params, load_mass)
+    kinetic = 0.5 * (mq * sum(v * v for v in qd) + 2.0 * mu * sum(a * b for a, b in zip(qd, pd))
+                     + mP * sum(v * v for v in pd))
+    return kinetic + wq * q[1] + wp * p[1]
+
+
+def gravity_compensation(p: Sequence[float], params: RobotParameters, load_mass: float = 0.0) -> Vec3:
+    """Actuator forces [N] that hold the platform at rest at position p [m]."""
+    return inverse_dynamics(igm(p, params), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), params, load_mass)

@@ -1,0 +1,209 @@
+"""Geometric and dynamic parameters of the Orthoglide, nominal values and perturbed "true" sets.
+
+Geometry: Chablat & Wenger (2003), Pashkevich et al. (2005): leg length L = 0.31058 m, a Cartesian
+workspace cube of 200 mm edge and the joint range [0.1268, 0.3838] m. The cube is not centred on
+the isotropic point p = 0: with corner coordinates c ± 0.1 m, c = -0.02678 m, the IGM maps the cube
+exactly onto that joint range (q_max = c + 0.1 + L, q_min = c - 0.1 + sqrt(L² - 2 (c - 0.1)²)).
+
+Dynamics: the identified parameters of Guegan, Khalil & Lemoine (2003) are not public in a form we
+could read; the masses and frictions below are PROPOSED values sized to fit the prototype's 400 N
+nominal force, 20 m/s² and 1.2 m/s (see DESIGN.md §2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Mapping
+
+from .errors import ParameterError
+
+__all__ = ["RobotParameters", "Workspace", "NOMINAL_LEG_LENGTH"]
+
+NOMINAL_LEG_LENGTH = 0.31058  # L [m]
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Cartesian cube and joint range in which the model is valid.
+
+    Attributes
+    ----------
+    cube_min, cube_max : float
+        Bounds of the platform coordinates x, y, z [m] (same on every axis).
+    joint_min, joint_max : float
+        Actuator position range [m].
+    """
+
+    cube_min: float = -0.12678
+    cube_max: float = 0.07322
+    joint_min: float = 0.1268
+    joint_max: float = 0.3838
+
+    def __post_init__(self):
+        _require_finite("cube_min", self.cube_min)
+        _require_finite("cube_max", self.cube_max)
+        _require_finite("joint_min", self.joint_min)
+        _require_finite("joint_max", self.joint_max)
+        if not self.cube_min < 0.0 < self.cube_max:
+            raise ParameterError(
+                f"workspace cube [{self.cube_min}, {self.cube_max}] m must contain the isotropic point 0"
+            )
+        if not 0.0 < self.joint_min < self.joint_max:
+            raise ParameterError(
+                f"joint range [{self.joint_min}, {self.joint_max}] m must satisfy 0 < joint_min < joint_max"
+            )
+
+    @property
+    def largest_radial_offset(self) -> float:
+        """Largest sqrt(p_j² + p_k²) over the cube [m]: a leg must be longer than this."""
+        a = max(abs(self.cube_min), abs(self.cube_max))
+        return math.sqrt(2.0) * a
+
+
+@dataclass(frozen=True)
+class RobotParameters:
+    """Parameters of one Orthoglide (nominal or "true").
+
+    Attributes
+    ----------
+    leg_length_1, leg_length_2, leg_length_3 : float
+        Parallelogram leg lengths L_i [m]; unequal values model assembly errors.
+    platform_mass : float
+        Moving platform with tool m_p [kg].
+    carriage_mass : float
+        Linear-actuator carriage, per axis [kg].
+    rotor_mass : float
+        Rotor and ball-screw inertia reflected to the actuator axis, per axis [kg].
+    leg_mass : float
+        One leg m_l [kg], modelled as a slender bar between carriage and platform
+        (kinetic energy m_l/6 (v_B² + v_B·v_C + v_C²)).
+    viscous_friction : float
+        Viscous actuator friction f_v [N·s/m], per axis.
+    coulomb_friction : float
+        Coulomb actuator friction f_c [N], per axis.
+    friction_velocity : float
+        Smoothing velocity v_ε [m/s] of the Coulomb term f_c·tanh(q̇/v_ε).
+    gravity : float
+        Gravitational acceleration g [m/s²], acting along -y.
+    workspace : Workspace
+        Validity domain of the model.
+    """
+
+    leg_length_1: float = NOMINAL_LEG_LENGTH
+    leg_length_2: float = NOMINAL_LEG_LENGTH
+    leg_length_3: float = NOMINAL_LEG_LENGTH
+    platform_mass: float = 3.0
+    carriage_mass: float = 2.0
+    rotor_mass: float = 6.0
+    leg_mass: float = 1.2
+    viscous_friction: float = 40.0
+    coulomb_friction: float = 20.0
+    friction_velocity: float = 1e-2
+    gravity: float = 9.81
+    workspace: Workspace = field(default_factory=Workspace)
+
+    def __post_init__(self):
+        for name in _POSITIVE_FIELDS:
+            _require_positive(name, getattr(self, name))
+        for name in _NON_NEGATIVE_FIELDS:
+            _require_non_negative(name, getattr(self, name))
+        needed = self.workspace.largest_radial_offset
+        for i, L in enumerate(self.leg_lengths, start=1):
+            if L <= needed:
+                raise ParameterError(
+                    f"leg_length_{i} = {L} m is too short for the workspace: it must exceed "
+                    f"{needed:.6g} m (the largest sqrt(p_j² + p_k²) over the cube)"
+                )
+
+    @property
+    def leg_lengths(self) -> tuple[float, float, float]:
+        """(L_1, L_2, L_3) [m]."""
+        return (self.leg_length_1, self.leg_length_2, self.leg_length_3)
+
+    @property
+    def actuator_mass(self) -> float:
+        """Carriage plus reflected rotor mass per axis m_a [kg]."""
+        return self.carriage_mass + self.rotor_mass
+
+    @classmethod
+    def nominal(cls) -> "RobotParameters":
+        """The nominal (proposed) parameter set."""
+        return cls()
+
+    def replace(self, **changes) -> "RobotParameters":
+        """Copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def perturbed(
+        self,
+        relative: Mapping[str, float] | None = None,
+        absolute: Mapping[str, float] | None = None,
+    ) -> "RobotParameters":
+        """Derive a "true" parameter set from errors with respect to this one.
+
+        Parameters
+        ----------
+        relative : mapping, optional
+            Field name -> relative error [1]; the field becomes ``value * (1 + error)``.
+        absolute : mapping, optional
+            Field name -> absolute error in the field's unit; added after the relative error.
+
+        Examples
+        --------
+        >>> true = RobotParameters.nominal().perturbed(
+        ...     relative={"platform_mass": 0.1}, absolute={"leg_length_1": 2e-4})
+        >>> round(true.platform_mass, 6), round(true.leg_length_1, 6)
+        (3.3, 0.31078)
+        """
+        values = {}
+        for name, error in (relative or {}).items():
+            _check_field_name(name)
+            _require_finite(f"relative error of {name}", error)
+            values[name] = getattr(self, name) * (1.0 + error)
+        for name, error in (absolute or {}).items():
+            _check_field_name(name)
+            _require_finite(f"absolute error of {name}", error)
+            values[name] = values.get(name, getattr(self, name)) + error
+        return dataclasses.replace(self, **values)
+
+
+_POSITIVE_FIELDS = (
+    "leg_length_1",
+    "leg_length_2",
+    "leg_length_3",
+    "platform_mass",
+    "friction_velocity",
+)
+_NON_NEGATIVE_FIELDS = (
+    "carriage_mass",
+    "rotor_mass",
+    "leg_mass",
+    "viscous_friction",
+    "coulomb_friction",
+    "gravity",
+)
+SCALAR_FIELDS = _POSITIVE_FIELDS + _NON_NEGATIVE_FIELDS
+
+
+def _check_field_name(name: str) -> None:
+    if name not in SCALAR_FIELDS:
+        raise ParameterError(f"unknown parameter {name!r}; allowed: {', '.join(SCALAR_FIELDS)}")
+
+
+def _require_finite(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(f"{name} = {value!r} must be a finite number")
+
+
+def _require_positive(name: str, value: float) -> None:
+    _require_finite(name, value)
+    if value <= 0.0:
+        raise ParameterError(f"{name} = {value!r} must be > 0")
+
+
+def _require_non_negative(name: str, value: float) -> None:
+    _require_finite(name, value)
+    if value < 0.0:
+        raise ParameterError(f"{name} = {value!r} must be >= 0")

@@ -1,0 +1,147 @@
+"""The Orthoglide as a simulated plant: true dynamics, load step and noisy sensors (no FMI).
+
+The plant FMU is a thin wrapper around :class:`PlantSimulator`; tests and benchmarks drive the same
+object directly.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from .dynamics import platform_acceleration
+from .errors import ParameterError, WorkspaceError
+from .geometry import check_joints, check_pose, igm, leg_radii
+from .integrator import rk4_step, substep_count
+from .kinematics import inverse_jacobian_from_radii, matvec3
+from .parameters import RobotParameters
+from .sensors import GaussianNoise
+
+__all__ = ["PlantSimulator"]
+
+Vec3 = tuple[float, float, float]
+
+
+class PlantSimulator:
+    """True Orthoglide dynamics integrated by RK4, with a step load and Gaussian sensor noise.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The "true" robot.
+    initial_position : sequence of 3 float
+        Initial platform position p(0) [m] (at rest); default the isotropic point.
+    position_noise_variance : float
+        Variance of the joint-position sensor noise [m²] (paper §5.1: 1e-9).
+    velocity_noise_variance : float
+        Variance of the joint-velocity sensor noise [(m/s)²].
+    seed : int
+        Seed of the noise generator.
+    load_mass : float
+        Mass [kg] added to the platform from ``load_time`` on (paper §6: 1 kg).
+    load_time : float
+        Time [s] of the load step; the load acts on every communication step that starts at or
+        after it. ``inf`` means no load.
+    max_substep : float
+        Largest RK4 sub-step [s].
+    """
+
+    def __init__(
+        self,
+        params: RobotParameters,
+        initial_position: Sequence[float] = (0.0, 0.0, 0.0),
+        position_noise_variance: float = 1e-9,
+        velocity_noise_variance: float = 0.0,
+        seed: int = 0,
+        load_mass: float = 0.0,
+        load_time: float = math.inf,
+        max_substep: float = 1.25e-3,
+    ):
+        _check_non_negative("position_noise_variance", position_noise_variance)
+        _check_non_negative("velocity_noise_variance", velocity_noise_variance)
+        _check_non_negative("load_mass", load_mass)
+        if not (isinstance(seed, int) and seed >= 0):
+            raise ParameterError(f"seed = {seed!r} must be an integer >= 0")
+        if math.isnan(load_time):
+            raise ParameterError("load_time = nan must be a time in s (inf for no load)")
+        if not (math.isfinite(max_substep) and max_substep > 0.0):
+            raise ParameterError(f"max_substep = {max_substep!r} s must be > 0")
+        p0 = tuple(float(v) for v in initial_position)
+        check_pose(p0, params, name="initial_position")
+        check_joints(igm(p0, params), params, name="initial q")
+        self.params = params
+        self.position_noise_variance = position_noise_variance
+        self.velocity_noise_variance = velocity_noise_variance
+        self.load_mass = load_mass
+        self.load_time = load_time
+        self.max_substep = max_substep
+        self._noise = GaussianNoise(seed)
+        self.p: Vec3 = p0
+        self.pd: Vec3 = (0.0, 0.0, 0.0)
+        self.q_meas: Vec3 = (0.0, 0.0, 0.0)
+        self.qd_meas: Vec3 = (0.0, 0.0, 0.0)
+        self.measure()
+
+    # -- state ---------------------------------------------------------------------------------
+    @property
+    def q(self) -> Vec3:
+        """True actuator positions [m]."""
+        return igm(self.p, self.params)
+
+    @property
+    def qd(self) -> Vec3:
+        """True actuator velocities [m/s]."""
+        K = inverse_jacobian_from_radii(self.p, leg_radii(self.p, self.params))
+        return matvec3(K, self.pd)
+
+    def load_active(self, time: float) -> bool:
+        """Whether the extra load rides on the platform during the step starting at ``time`` [s]."""
+        return time >= self.load_time
+
+    # -- simulation ----------------------------------------------------------------------------
+    def step(self, time: float, step_size: float, force: Sequence[float]) -> None:
+        """Advance from ``time`` to ``time + step_size`` [s] with the forces Γ [N] held constant.
+
+        Raises
+        ------
+        WorkspaceError
+            If the platform leaves the workspace cube or the joint range (state left unchanged).
+        """
+        if not (math.isfinite(step_size) and step_size > 0.0):
+            raise ParameterError(f"step_size = {step_size!r} s must be > 0")
+        force = (float(force[0]), float(force[1]), float(force[2]))
+        if not all(math.isfinite(f) for f in force):
+            raise ParameterError(f"force = {force!r} N must be finite")
+        load = self.load_mass if self.load_active(time) else 0.0
+        params = self.params
+
+        def accel(p: Vec3, v: Vec3) -> Vec3:
+            return platform_acceleration(p, v, force, params, load)
+
+        n = substep_count(step_size, self.max_substep)
+        h = step_size / n
+        p, v = self.p, self.pd
+        try:
+            for _ in range(n):
+                p, v = rk4_step(p, v, h, accel)
+            check_pose(p, params)
+            check_joints(igm(p, params), params)
+        except (WorkspaceError, ValueError, ZeroDivisionError, OverflowError) as err:
+            raise WorkspaceError(
+                f"at t = {time + step_size:.6g} s the platform left the workspace: {err}"
+            ) from err
+        self.p, self.pd = p, v
+        self.measure()
+
+    def measure(self) -> None:
+        """Draw the sensor noise for the current communication point."""
+        q, qd = self.q, self.qd
+        vq, vv = self.position_noise_variance, self.velocity_noise_variance
+        s = self._noise.sample
+        self.q_meas = (q[0] + s(vq), q[1] + s(vq), q[2] + s(vq))
+        self.qd_meas = (qd[0] + s(vv), qd[1] + s(vv), qd[2] + s(vv))
+
+
+def _check_non_negative(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+        raise ParameterError(f"{name} = {value!r} must be a finite number >= 0")
