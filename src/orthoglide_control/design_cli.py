@@ -1,0 +1,182 @@
+"""``design`` sub-command: build, check and print/export an RST design.
+
+Register it in a parent parser with :func:`add_design_parser`; the handler is :func:`run_design`
+(stored as ``args.func``)::
+
+    orthoglide design rgpc --loop-delay-steps 0 --noise-bound 6 --json --out rgpc.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+__all__ = ["add_design_parser", "run_design", "parse_envelope", "parse_coefficients"]
+
+_DEF = {  # defaults for help texts (delay 0); the library's DEFAULTS are authoritative
+    "xi": 1.0, "omega_r": 50.0, "N": 30.0, "N1": 1, "N2": 10, "Nu": 1, "lam": 1e-9, "deg_N": 4,
+    "deg_D": 5, "D_pole": 0.6, "noise_bound": 4.5, "Te": 2.5e-3}
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return v
+
+
+def _nonneg_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not (math.isfinite(v) and v >= 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return v
+
+
+def _int_at_least(lo: int):
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}") from None
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}")
+        return v
+    return parse
+
+
+def _pole(text: str) -> float:
+    v = _nonneg_float(text) if not text.startswith("-") else -_nonneg_float(text[1:])
+    if not -1.0 < v < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a pole in (-1, 1), got {text!r}")
+    return v
+
+
+def parse_envelope(text: str) -> tuple:
+    """Parse ``"t:v,t:v,..."`` (t [s] or ``inf``) into ((t_end, value), ...)."""
+    try:
+        pairs = tuple((float(t), float(v)) for t, v in (item.split(":") for item in text.split(",")))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 't:v,t:v,...' with the last t = inf, got {text!r}") from None
+    if not pairs or not math.isinf(pairs[-1][0]):
+        raise argparse.ArgumentTypeError(f"the last segment must end at t = inf, got {text!r}")
+    return pairs
+
+
+def parse_coefficients(text: str) -> tuple:
+    """Parse ``"c0,c1,..."`` (ascending powers of z⁻¹)."""
+    try:
+        coeffs = tuple(float(c) for c in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not all(math.isfinite(c) for c in coeffs) or coeffs[0] == 0:
+        raise argparse.ArgumentTypeError(f"expected finite coefficients with a non-zero first one, got {text!r}")
+    return coeffs
+
+
+def add_design_parser(subparsers) -> argparse.ArgumentParser:
+    """Register the ``design`` sub-command on an argparse ``subparsers`` object."""
+    p = subparsers.add_parser("design", help="design an RST outer loop (CTC, GPC, RGPC) and check it",
+                              description=__doc__.splitlines()[0])
+    p.add_argument("controller", choices=("ctc", "gpc", "rgpc"), help="design method")
+    p.add_argument("--loop-delay-steps", type=int, choices=(0, 1), default=0,
+                   help="extra loop delay of the host [samples] (1 for a Jacobi master); default 0")
+    p.add_argument("--json", action="store_true", help="write the design as JSON instead of a summary")
+    p.add_argument("--out", metavar="FILE", help="write the output to FILE instead of stdout")
+    g = p.add_argument_group("tuning (defaults: the paper's)")
+    g.add_argument("--Te", type=_positive_float, help=f"sample period [s]; default {_DEF['Te']}")
+    g.add_argument("--xi", type=_positive_float, help=f"CTC damping ratio ξ [-]; default {_DEF['xi']}")
+    g.add_argument("--omega-r", type=_positive_float, help=f"CTC pulsation ω_r [rad/s]; default {_DEF['omega_r']}")
+    g.add_argument("--derivative-filter-n", type=_positive_float,
+                   help=f"CTC derivative filter constant N [-]; default {_DEF['N']}")
+    g.add_argument("--N1", type=_int_at_least(1), help="GPC first prediction step [samples]; default 1 (2 with delay 1)")
+    g.add_argument("--N2", type=_int_at_least(1), help="GPC last prediction step [samples]; default 10 (11 with delay 1)")
+    g.add_argument("--Nu", type=_int_at_least(1), help=f"GPC control horizon [samples]; default {_DEF['Nu']}")
+    g.add_argument("--lam", type=_nonneg_float, help=f"GPC control weighting λ [m²/(m/s²)²]; default {_DEF['lam']}")
+    g.add_argument("--deg-N", type=_int_at_least(0), help=f"RGPC degree of the Youla numerator N; default {_DEF['deg_N']}")
+    g.add_argument("--deg-D", type=_int_at_least(0), help=f"RGPC degree of the fixed denominator D; default {_DEF['deg_D']}")
+    g.add_argument("--D-pole", type=_pole, help=f"RGPC pole of D = (1 - p z⁻¹)^deg_D [-], in (-1, 1); default {_DEF['D_pole']}")
+    g.add_argument("--noise-bound", type=_positive_float,
+                   help="RGPC bound on |u| for the u/b noise response [m/s²]; default 4.5 (9.0 with delay 1)")
+    g.add_argument("--yd-upper", type=parse_envelope,
+                   help="RGPC upper y/d step envelope 't:v,...' (t [s], v [-], last t inf); "
+                        "default 0.006:1,0.03:0.6,0.09:0.15,inf:0.02")
+    g.add_argument("--yd-lower", type=parse_envelope,
+                   help="RGPC lower y/d step envelope; default 0.06:-0.6,0.09:-0.15,inf:-0.02")
+    g.add_argument("--weight-num", type=parse_coefficients, help="RGPC weight W numerator (z⁻¹); default 1,-0.6")
+    g.add_argument("--weight-den", type=parse_coefficients, help="RGPC weight W denominator (z⁻¹); default 0.4")
+    p.set_defaults(func=run_design)
+    return p
+
+
+_OPTION_KEYS = {"Te": "Te", "xi": "xi", "omega_r": "omega_r", "derivative_filter_n": "N", "N1": "N1",
+                "N2": "N2", "Nu": "Nu", "lam": "lam", "deg_N": "deg_N", "deg_D": "deg_D",
+                "D_pole": "D_pole", "noise_bound": "noise_bound", "yd_upper": "yd_upper",
+                "yd_lower": "yd_lower"}
+
+
+def _overrides(args) -> dict:
+    from .designs import default_settings
+    allowed = default_settings(args.controller, args.loop_delay_steps)
+    out = {}
+    for opt, key in _OPTION_KEYS.items():
+        value = getattr(args, opt, None)
+        if value is not None:
+            if key not in allowed:
+                raise ValueError(f"--{opt.replace('_', '-')} does not apply to {args.controller!r}")
+            out[key] = value
+    if args.weight_num is not None or args.weight_den is not None:
+        if "W" not in allowed:
+            raise ValueError(f"--weight-num/--weight-den do not apply to {args.controller!r}")
+        num, den = allowed["W"]
+        out["W"] = (args.weight_num or num, args.weight_den or den)
+    return out
+
+
+def _summary(rst, ana) -> str:
+    lines = [f"controller: {rst.name}  (loop_delay_steps = {ana.delay}, Te = {rst.Te!r} s)",
+             f"counts (R, S, T): {rst.counts}   T_lead = {rst.T_lead} samples"]
+    for name in ("R", "S", "T"):
+        lines.append(f"{name} = [" + ", ".join(repr(c) for c in getattr(rst, name)) + "]")
+    lines.append("closed-loop poles (z, |z|):")
+    lines += [f"  {float(p.real)!r} {float(p.imag):+.17g}j   |z| = {float(abs(p))!r}" for p in ana.poles]
+    m = ana.margins
+    lines += [f"gain margin: {m['gain_margin']:.4g} ({m['gain_margin_db']:.3f} dB) at {m['phase_crossover_rad_s']:.4g} rad/s",
+              f"phase margin: {m['phase_margin_deg']:.3f} deg at {m['gain_crossover_rad_s']:.4g} rad/s",
+              f"sensitivity peak max|y/d|: {ana.sensitivity_peak:.4g}",
+              f"|u/b| at Nyquist: {ana.noise_to_control_nyquist:.4g} (m/s²)/m; max {ana.noise_to_control_peak:.4g}"]
+    if "gamma" in rst.design:
+        lines.append(f"gamma = min ||P W||inf: {rst.design['gamma']!r}")
+    return "\n".join(lines) + "\n"
+
+
+def run_design(args) -> int:
+    """Build the design selected by ``args``, print a summary or JSON; returns an exit code."""
+    from .analysis import UnstableDesignError, analyse
+    from .designs import design
+    from .youla import YoulaDesignError
+    try:
+        rst = design(args.controller, args.loop_delay_steps, **_overrides(args))
+    except (UnstableDesignError, YoulaDesignError, ValueError) as exc:
+        print(f"design {args.controller}: error: {exc}", file=sys.stderr)
+        return 1
+    ana = analyse(rst, delay=args.loop_delay_steps)
+    if args.json:
+        data = rst.to_dict()
+        data.update(ana.to_dict())
+        text = json.dumps(data, indent=2, allow_nan=False, default=str) + "\n"
+    else:
+        text = _summary(rst, ana)
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as fh:
+            fh.write(text)
+    else:
+        sys.stdout.write(text)
+    return 0
