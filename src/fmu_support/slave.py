@@ -20,7 +20,7 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 from .build_info import check_same_build
 from .variables import UNITS, Var
 
-__all__ = ["DescribedSlave", "FmuParameterError"]
+__all__ = ["DescribedSlave"]
 
 _PYTHONFMU_TYPES = {"real": Real, "integer": Integer, "boolean": Boolean, "string": String}
 _CAUSALITY = {
@@ -28,10 +28,6 @@ _CAUSALITY = {
     "input": Fmi2Causality.input,
     "output": Fmi2Causality.output,
 }
-
-
-class FmuParameterError(ValueError):
-    """A parameter or input of the FMU is invalid (already logged through the FMU logger)."""
 
 
 class DescribedSlave(Fmi2Slave):
@@ -54,12 +50,15 @@ class DescribedSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self._failure: Optional[str] = None
         self.description = self.DESCRIPTION
         self.version = "0.1.0"
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=self.STOP_TIME,
                                                     step_size=self.STEP_SIZE)
         for var in self.VARIABLES:
             getter = self.output_getter(var.name) if var.kind == "output" else None
+            if getter is not None:
+                getter = self.safe_output(getter)
             if getter is None:
                 setattr(self, var.name, var.start)
             self.register_variable(self._pythonfmu_variable(var, getter))
@@ -72,42 +71,83 @@ class DescribedSlave(Fmi2Slave):
     def initialize_model(self) -> None:
         """Build the model from the parameters; raise ValueError naming a bad parameter."""
 
+    def step(self, current_time: float, step_size: float) -> None:
+        """Advance one communication step; raise ValueError to reject it (fmi2Discard)."""
+        raise NotImplementedError
+
     # -- FMI callbacks -------------------------------------------------------------------------
+    # pythonfmu 0.7.0 frees the Python instance when a callback raises and frees it again in
+    # fmi2FreeInstance (a double Py_DECREF that crashes the host at random). So no callback may
+    # raise: a failure is logged as fmi2Error and reported by the next do_step as fmi2Discard.
     def exit_initialization_mode(self):
-        message = check_same_build(self.resources)
+        try:
+            message = check_same_build(self.resources)
+            if message is None:
+                message = self.declared_range_violation()
+            if message is None:
+                self.initialize_model()
+        except ValueError as err:
+            message = f"{self.__class__.__name__} '{self.instance_name}': {err}"
+        except Exception as err:  # a bug must not crash the host either
+            message = f"{self.__class__.__name__} '{self.instance_name}': internal error {err!r}"
         if message:
             self.fail(message)
-        self.check_declared_ranges()
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if self._failure is not None:
+            return self.reject_step(f"cannot step: {self._failure}")
         try:
-            self.initialize_model()
+            self.step(current_time, step_size)
         except ValueError as err:
-            self.fail(f"{self.__class__.__name__} '{self.instance_name}': {err}")
+            return self.reject_step(f"{self.__class__.__name__} '{self.instance_name}' at t = "
+                                    f"{current_time + step_size:.6g} s: {err}")
+        except Exception as err:
+            return self.reject_step(f"{self.__class__.__name__} '{self.instance_name}' at t = "
+                                    f"{current_time + step_size:.6g} s: internal error {err!r}")
+        return True
 
     # -- helpers -------------------------------------------------------------------------------
+    @property
+    def failure(self) -> Optional[str]:
+        """The message of the failed initialisation, or None."""
+        return self._failure
+
     def fail(self, message: str) -> None:
-        """Log ``message`` as fmi2Error and raise (pythonfmu turns the exception into fmi2Fatal)."""
+        """Log ``message`` as fmi2Error and refuse every later step."""
+        self._failure = message
         self.log(message, Fmi2Status.error)
-        raise FmuParameterError(message)
 
     def reject_step(self, message: str) -> bool:
         """Log ``message`` as fmi2Error; ``do_step`` returns the result (False gives fmi2Discard)."""
         self.log(message, Fmi2Status.error)
         return False
 
-    def check_declared_ranges(self) -> None:
-        """Every Real/Integer parameter finite and inside its declared [min, max]."""
+    def safe_output(self, compute: Callable[[], float]) -> Callable[[], float]:
+        """Wrap an output getter so that it never raises (NaN and a logged error instead)."""
+        def getter() -> float:
+            try:
+                return compute()
+            except Exception as err:
+                self.log(f"{self.__class__.__name__} '{self.instance_name}': output failed: {err}",
+                         Fmi2Status.error)
+                return math.nan
+        return getter
+
+    def declared_range_violation(self) -> Optional[str]:
+        """Message for the first Real/Integer parameter that is not finite or outside [min, max]."""
         for var in self.VARIABLES:
             if var.kind != "parameter" or var.type not in ("real", "integer"):
                 continue
             value = getattr(self, var.name)
             unit = f" {var.unit}" if var.unit and var.unit != "1" else ""
             if isinstance(value, float) and not math.isfinite(value):
-                self.fail(f"parameter {var.name} = {value!r}{unit} must be a finite number")
+                return f"parameter {var.name} = {value!r}{unit} must be a finite number"
             low = -math.inf if var.min is None else var.min
             high = math.inf if var.max is None else var.max
             if not low <= value <= high:
-                self.fail(f"parameter {var.name} = {value!r}{unit} is outside the allowed range "
-                          f"[{low}, {high}]{unit}")
+                return (f"parameter {var.name} = {value!r}{unit} is outside the allowed range "
+                        f"[{low}, {high}]{unit}")
+        return None
 
     def _pythonfmu_variable(self, var: Var, getter):
         kwargs = dict(causality=_CAUSALITY[var.kind], description=var.description)

@@ -110,13 +110,9 @@ class OrthoglidePlant(DescribedSlave):
         )
         self._publish()
 
-    def do_step(self, current_time: float, step_size: float) -> bool:
-        try:
-            self._plant.step(current_time, step_size, (self.force_1, self.force_2, self.force_3))
-        except ValueError as err:
-            return self.reject_step(f"OrthoglidePlant '{self.instance_name}': {err}")
+    def step(self, current_time: float, step_size: float) -> None:
+        self._plant.step(current_time, step_size, (self.force_1, self.force_2, self.force_3))
         self._publish()
-        return True
 
     def _publish(self) -> None:
         plant = self._plant

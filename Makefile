@@ -1,0 +1,33 @@
+# orthoglide-fmi — two commands on a fresh clone:
+#   make reproduce   the main job (sets up .venv, builds the FMUs, runs the paper reproduction)
+#   make test        the test suite (sets up .venv, builds the FMUs, runs pytest)
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+CLI    := $(VENV)/bin/orthoglide
+JOBS   ?= 2
+
+.PHONY: all venv fmus test reproduce clean
+
+all: fmus
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Python >= 3.11 is needed, found " + sys.version'
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $@
+
+venv: $(VENV)/.installed
+
+fmus: venv
+	$(CLI) build --out fmus
+
+test: fmus
+	$(PY) -m pytest -n $(JOBS) -q
+
+reproduce: fmus
+	$(CLI) demo --fmus fmus --out results/demo/gravity_hold.csv
+
+clean:
+	rm -rf fmus/*.fmu fmus/manifest.json results .pytest_cache

@@ -1,0 +1,210 @@
+"""One co-simulation FMU instance behind a small typed API: variables by name, parameters with
+type checks, every FMI status worse than OK turned into one exception naming the component, the
+call and the simulation time, and the FMU's log kept for the message.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+from typing import Iterable, Mapping, Sequence
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from ctypes import c_void_p, cdll
+from ctypes.util import find_library
+
+__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS"]
+
+STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+
+_libc = cdll.LoadLibrary(find_library("c"))
+_libc.calloc.restype = c_void_p
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed or an FMU is unusable; the message names component, call and time."""
+
+    def __init__(self, component: str, call: str, time: float | None, detail: str, log: Sequence[str] = ()):
+        where = f" at t = {time:.6g} s" if time is not None else ""
+        text = f"{component}: {call} failed{where}: {detail}"
+        if log:
+            text += "\n  FMU log:\n    " + "\n    ".join(log[-8:])
+        super().__init__(text)
+        self.component, self.call, self.time, self.detail = component, call, time, detail
+        self.log = list(log)
+
+
+class FmuComponent:
+    """An FMI 2.0 co-simulation FMU instantiated under ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Instance name (also the prefix of its result columns).
+    path : path
+        The ``.fmu`` file.
+    """
+
+    def __init__(self, name: str, path: str | Path):
+        self.name = name
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise FmuError(name, "load", None, f"{self.path} is not a file")
+        try:
+            self.model_description = read_model_description(str(self.path))
+        except Exception as err:  # FMPy raises plain Exceptions for a bad archive or XML
+            raise FmuError(name, "load", None, f"{self.path} is not a valid FMU: {err}") from err
+        if self.model_description.coSimulation is None:
+            raise FmuError(name, "load", None, f"{self.path} does not support co-simulation")
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.log: list[str] = []
+        self.time: float | None = None
+        self._unzip_dir = extract(str(self.path))
+        self._slave = FMU2Slave(
+            guid=self.model_description.guid,
+            unzipDirectory=self._unzip_dir,
+            modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self._callbacks = self._make_callbacks()
+        self._instantiated = False
+        self._initialized = False
+
+    # -- variables -----------------------------------------------------------------------------
+    def variable(self, name: str):
+        """The FMPy ScalarVariable of ``name``; KeyError lists the available names."""
+        try:
+            return self.variables[name]
+        except KeyError:
+            names = ", ".join(sorted(self.variables))
+            raise KeyError(f"{self.name}: no variable {name!r} in {self.path.name}; available: {names}") from None
+
+    def value_references(self, names: Iterable[str]) -> list[int]:
+        return [self.variable(n).valueReference for n in names]
+
+    def names_with(self, causality: str) -> list[str]:
+        return [v.name for v in self.model_description.modelVariables if v.causality == causality]
+
+    def output_dependencies(self) -> dict[str, list[str] | None]:
+        """Output name -> names of the inputs it depends on (None: undeclared, i.e. all)."""
+        deps = {}
+        for unknown in self.model_description.outputs:
+            if unknown.dependencies is None:
+                deps[unknown.variable.name] = None
+            else:
+                deps[unknown.variable.name] = [v.name for v in unknown.dependencies if v.causality == "input"]
+        return deps
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def _make_callbacks(self):
+        def logger(env, instance, status, category, message):
+            label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else str(status)
+            self.log.append(f"[{label}] {message.decode('utf-8', 'replace') if message else ''}")
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_libc.calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_libc.free)
+        return callbacks
+
+    def _call(self, call: str, function, *args):
+        try:
+            return function(*args)
+        except FMICallException as err:
+            raise FmuError(self.name, call, self.time, str(err), self.log) from err
+        except Exception as err:
+            raise FmuError(self.name, call, self.time, repr(err), self.log) from err
+
+    def instantiate(self, logging_on: bool = True) -> None:
+        self._call("fmi2Instantiate", self._slave.instantiate, False, self._callbacks, logging_on)
+        self._instantiated = True
+
+    def set_parameters(self, values: Mapping[str, object]) -> None:
+        """Set start values by name; the Python type must fit the variable's FMI type."""
+        for name, value in values.items():
+            self.set_value(name, value)
+
+    def set_value(self, name: str, value: object) -> None:
+        var = self.variable(name)
+        vr = [var.valueReference]
+        if var.type == "Real":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TypeError(f"{self.name}.{name} is Real: value {value!r} must be a number")
+            self._call(f"fmi2SetReal({name})", self._slave.setReal, vr, [float(value)])
+        elif var.type in ("Integer", "Enumeration"):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise TypeError(f"{self.name}.{name} is Integer: value {value!r} must be an integer")
+            self._call(f"fmi2SetInteger({name})", self._slave.setInteger, vr, [value])
+        elif var.type == "Boolean":
+            if not isinstance(value, bool):
+                raise TypeError(f"{self.name}.{name} is Boolean: value {value!r} must be true or false")
+            self._call(f"fmi2SetBoolean({name})", self._slave.setBoolean, vr, [value])
+        elif var.type == "String":
+            self._call(f"fmi2SetString({name})", self._slave.setString, vr, [str(value)])
+        else:
+            raise TypeError(f"{self.name}.{name}: unsupported type {var.type}")
+
+    def initialize(self, start_time: float, stop_time: float | None = None) -> None:
+        self.time = start_time
+        self._call("fmi2SetupExperiment", self._slave.setupExperiment, None, start_time, stop_time)
+        self._call("fmi2EnterInitializationMode", self._slave.enterInitializationMode)
+        logged = len(self.log)
+        self._call("fmi2ExitInitializationMode", self._slave.exitInitializationMode)
+        self._initialized = True
+        errors = [m for m in self.log[logged:] if m.startswith(("[ERROR]", "[FATAL]"))]
+        if errors:
+            # an FMU may report a bad parameter only through its logger (see fmu_support.slave)
+            raise FmuError(self.name, "fmi2ExitInitializationMode", start_time,
+                           "the FMU logged errors during initialisation", self.log)
+
+    def get_real(self, vrs: Sequence[int]) -> list[float]:
+        return self._call("fmi2GetReal", self._slave.getReal, vrs)
+
+    def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
+        self._call("fmi2SetReal", self._slave.setReal, vrs, values)
+
+    def do_step(self, time: float, step_size: float) -> None:
+        self.time = time
+        self._call("fmi2DoStep", self._slave.doStep, time, step_size)
+
+    def reset(self) -> None:
+        self._call("fmi2Reset", self._slave.reset)
+        self._initialized = False
+
+    def close(self) -> None:
+        """Terminate (if initialised) and free the instance, then remove the extracted files.
+
+        Never raises: it runs on failure paths too, where the FMU may already be in an error state.
+        """
+        try:
+            if self._initialized:
+                try:
+                    self._slave.terminate()
+                except Exception:
+                    pass
+            if self._instantiated:
+                try:
+                    self._slave.freeInstance()
+                except Exception:
+                    pass
+        finally:
+            self._initialized = self._instantiated = False
+            shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False

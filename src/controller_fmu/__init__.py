@@ -1,0 +1,1 @@
+"""Sources of the controller FMUs (CtcController, GpcController, RgpcController)."""
