@@ -24,7 +24,7 @@ _cache: dict[str, str] = {}
 def source_hash(package_dirs: Iterable[Path]) -> str:
     """SHA-256 over the relative paths and contents of every ``*.py`` file of the packages."""
     digest = hashlib.sha256()
-    for root in sorted(Path(d) for d in package_dirs):
+    for root in sorted((Path(d) for d in package_dirs), key=lambda d: d.name):
         for path in sorted(root.rglob("*.py")):
             if "__pycache__" in path.parts:
                 continue

@@ -127,9 +127,7 @@ class PlantSimulator:
             check_pose(p, params)
             check_joints(igm(p, params), params)
         except (WorkspaceError, ValueError, ZeroDivisionError, OverflowError) as err:
-            raise WorkspaceError(
-                f"at t = {time + step_size:.6g} s the platform left the workspace: {err}"
-            ) from err
+            raise WorkspaceError(f"the platform left the workspace: {err}") from err
         self.p, self.pd = p, v
         self.measure()
 

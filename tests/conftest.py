@@ -1,0 +1,38 @@
+"""Shared fixtures: the built FMUs (rebuilt when the sources changed since the last build)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU_DIR = ROOT / "fmus"
+
+
+def _build_is_current() -> bool:
+    from orthoglide.build import FMU_SOURCES, SRC_ROOT
+    from fmu_support.build_info import BUNDLED_PACKAGES, source_hash
+
+    manifest = FMU_DIR / "manifest.json"
+    if not manifest.exists():
+        return False
+    data = json.loads(manifest.read_text())
+    if data.get("source_hash") != source_hash([SRC_ROOT / n for n in BUNDLED_PACKAGES]):
+        return False
+    return all((FMU_DIR / f"{s.model_identifier}.fmu").exists() for s in FMU_SOURCES)
+
+
+@pytest.fixture(scope="session")
+def fmu_dir() -> Path:
+    """Folder of the FMUs built from the current sources (``make test`` builds them first)."""
+    if not _build_is_current():
+        from filelock_free import exclusive
+
+        with exclusive(FMU_DIR / ".build.lock"):
+            if not _build_is_current():
+                from orthoglide.build import build_fmus
+
+                build_fmus(FMU_DIR, progress=lambda line: None)
+    return FMU_DIR
