@@ -12,12 +12,11 @@ def test_carima_zoh_model():
     A, B = carima_double_integrator(TE)
     assert A.tolist() == [1.0, -2.0, 1.0]
     assert B.tolist() == pytest.approx([TE ** 2 / 2] * 2, rel=1e-15)
-    # exact sampling: y(t) for u = 1 from rest is Te² t²/2
-    y = np.zeros(6)
-    for t in range(2, 6):
-        y[t] = 2 * y[t - 1] - y[t - 2] + B[0] + B[1] * (t >= 2)
-    y1 = 2 * 0 - 0 + B[0]
-    assert y1 == pytest.approx(TE ** 2 / 2)
+    # exact sampling: A y(t) = B u(t-1) with u = 1 from t = 0 gives y(t) = Te² t²/2
+    y = np.zeros(8)
+    for t in range(1, 8):
+        y[t] = 2 * y[t - 1] - (y[t - 2] if t >= 2 else 0.0) + B[0] + (B[1] if t >= 2 else 0.0)
+    np.testing.assert_allclose(y, TE ** 2 * np.arange(8) ** 2 / 2, rtol=1e-12)
     _, Bd = carima_double_integrator(TE, delay=2)
     assert Bd[:2].tolist() == [0.0, 0.0] and len(Bd) == 4
     with pytest.raises(ValueError, match="delay"):
