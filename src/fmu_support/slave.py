@@ -59,13 +59,18 @@ class DescribedSlave(Fmi2Slave):
             getter = self.output_getter(var.name) if var.kind == "output" else None
             if getter is not None:
                 getter = self.safe_output(getter)
+            setter = self.input_setter(var.name) if var.kind == "input" else None
             if getter is None:
                 setattr(self, var.name, var.start)
-            self.register_variable(self._pythonfmu_variable(var, getter))
+            self.register_variable(self._pythonfmu_variable(var, getter, setter))
 
     # -- hooks for subclasses ------------------------------------------------------------------
     def output_getter(self, name: str) -> Optional[Callable[[], Any]]:
         """Getter of an output computed when read (direct feedthrough); None for a plain attribute."""
+        return None
+
+    def input_setter(self, name: str) -> Optional[Callable[[Any], None]]:
+        """Setter of an input with a side effect (e.g. marking fresh inputs); None for setattr."""
         return None
 
     def initialize_model(self) -> None:
@@ -149,7 +154,7 @@ class DescribedSlave(Fmi2Slave):
                         f"[{low}, {high}]{unit}")
         return None
 
-    def _pythonfmu_variable(self, var: Var, getter):
+    def _pythonfmu_variable(self, var: Var, getter, setter=None):
         kwargs = dict(causality=_CAUSALITY[var.kind], description=var.description)
         if var.kind == "parameter":
             kwargs["variability"] = Fmi2Variability.tunable if var.tunable else Fmi2Variability.fixed
@@ -157,6 +162,8 @@ class DescribedSlave(Fmi2Slave):
             kwargs["variability"] = Fmi2Variability.discrete
         if getter is not None:
             kwargs["getter"] = getter
+        if setter is not None:
+            kwargs["setter"] = setter
         return _PYTHONFMU_TYPES[var.type](var.name, **kwargs)
 
     # -- modelDescription ----------------------------------------------------------------------

@@ -35,19 +35,35 @@ class BuildError(RuntimeError):
 
 @dataclass(frozen=True)
 class FmuSource:
-    """One FMU: its model identifier and the pythonfmu script (relative to ``src/``)."""
+    """One FMU: its model identifier, the pythonfmu script (relative to ``src/``) and, for a
+    controller, the name of its offline design (``orthoglide_control.designs``)."""
 
     model_identifier: str
     script: str
+    controller: str | None = None
 
 
 FMU_SOURCES: tuple[FmuSource, ...] = (
     FmuSource("OrthoglidePlant", "plant_fmu/OrthoglidePlant.py"),
+    FmuSource("CtcController", "controller_fmu/CtcController.py", "ctc"),
+    FmuSource("GpcController", "controller_fmu/GpcController.py", "gpc"),
+    FmuSource("RgpcController", "controller_fmu/RgpcController.py", "rgpc"),
 )
 
-# Hooks that write extra resources (e.g. the offline RST designs) into a staging folder; each
-# returns the list of paths to bundle. Registered by the modules that own those resources.
-RESOURCE_WRITERS: list[Callable[[Path], list[Path]]] = []
+
+def write_rst_designs(controller: str, folder: Path) -> Path:
+    """Write ``rst_designs/<controller>_delay<d>.json`` for every supported loop delay.
+
+    Each design is checked stable on its own delay by :func:`orthoglide_control.designs.design`.
+    """
+    from orthoglide_control.designs import LOOP_DELAYS, design
+
+    target = folder / "rst_designs"
+    target.mkdir(parents=True, exist_ok=True)
+    for delay in LOOP_DELAYS:
+        rst = design(controller, loop_delay_steps=delay)
+        (target / f"{controller}_delay{delay}.json").write_text(rst.to_json())
+    return target
 
 
 def _versions() -> dict[str, str]:
@@ -90,8 +106,10 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
         resources.mkdir()
         info = resources / BUILD_INFO_FILE
         info.write_text(json.dumps({"source_hash": digest}, indent=2))
-        extra = [path for writer in RESOURCE_WRITERS for path in writer(resources)]
         for source in wanted:
+            extra = []
+            if source.controller:
+                extra.append(write_rst_designs(source.controller, tmp / source.model_identifier))
             fmu = FmuBuilder.build_FMU(SRC_ROOT / source.script, dest=staging,
                                        project_files=[*packages, info, *extra])
             problems = validate_fmu(str(fmu))

@@ -8,8 +8,11 @@ the state only (no direct feedthrough).
 from __future__ import annotations
 
 from fmu_support import DescribedSlave, Var
+from fmu_support.workarounds import hold_script_namespace
 from orthoglide_model import PlantSimulator, RobotParameters
 from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
+
+hold_script_namespace(globals())  # runs at every instantiation: see fmu_support.workarounds
 
 _NOMINAL = RobotParameters.nominal()
 _REL = dict(unit="1", min=-0.9, max=1.0)

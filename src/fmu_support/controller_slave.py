@@ -1,0 +1,187 @@
+"""Common FMU wrapper of the CTC, GPC and RGPC controllers: one standard I/O for all three.
+
+Thin layer over :class:`orthoglide_control.computed_torque.ComputedTorqueController`; the RST
+polynomials come from the FMU's resources (``rst_designs/<controller>_delay<d>.json``, written by
+``orthoglide build`` from the offline design library) or from a user file (``rst_file``).
+
+Direct feedthrough (DESIGN.md §4): an output read after inputs were set at a communication point
+is the control law evaluated on those inputs (pure); ``do_step`` commits that sample. An output
+read after ``do_step`` and before any new input (what a Jacobi host does) is the last committed
+sample, so such a host sees the same control sequence one sample later.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Callable, ClassVar, Optional
+
+from orthoglide_model import RobotParameters, inverse_dynamics
+from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
+
+from .slave import DescribedSlave
+from .variables import Var
+
+__all__ = ["ControllerSlave", "CONTROLLER_INPUTS", "CONTROLLER_OUTPUTS"]
+
+_NOMINAL = RobotParameters.nominal()
+L0 = NOMINAL_LEG_LENGTH
+
+
+def _vector(prefix, kind, what, unit, start=0.0):
+    return tuple(Var(f"{prefix}_{i}", kind, f"{what}, axis {a} [{unit}]", unit, start)
+                 for i, a in zip((1, 2, 3), "xyz"))
+
+
+INPUTS = (
+    *_vector("q_ref_preview", "input", "Reference actuator position preview_steps samples ahead, "
+             "r(t + P)", "m", L0),
+    *_vector("q_meas", "input", "Measured actuator position", "m", L0),
+    *_vector("qd_meas", "input", "Measured actuator velocity (used by the inner loop)", "m/s"),
+)
+OUTPUTS = _vector("force", "output", "Actuator force command Γ_i", "N")
+CONTROLLER_INPUTS = tuple(v.name for v in INPUTS)
+CONTROLLER_OUTPUTS = tuple(v.name for v in OUTPUTS)
+
+PARAMETERS = (
+    Var("sample_time", "parameter", "Sample time Te of the RST law; do_step must use it [s]", "s", 2.5e-3,
+        min=1e-5, max=1.0),
+    Var("preview_steps", "parameter", "Reference preview P in samples (the q_ref_preview inputs are "
+        "r(t+P)); >= the design's T anticipation", None, 10, type="integer", min=0, max=100),
+    Var("loop_delay_steps", "parameter", "Extra loop delay of the host in samples: 0 for a "
+        "dependency-ordered master, 1 for a Jacobi host (selects the matching design)", None, 0,
+        type="integer", min=0, max=1),
+    Var("force_limit", "parameter", "Saturation of each actuator force, 0 = none [N]", "N", 0.0, min=0.0,
+        max=1e5),
+    Var("rst_file", "parameter", "Optional JSON file of an RST design (orthoglide design --json); empty: "
+        "the built-in design for loop_delay_steps", None, "", type="string"),
+    Var("leg_length", "parameter", "Nominal leg length L of the inner-loop model [m]", "m", L0, min=0.0,
+        max=2.0),
+    Var("platform_mass", "parameter", "Nominal platform + tool mass [kg]", "kg", _NOMINAL.platform_mass,
+        min=0.0, max=100.0),
+    Var("carriage_mass", "parameter", "Nominal carriage mass per axis [kg]", "kg", _NOMINAL.carriage_mass,
+        min=0.0, max=100.0),
+    Var("rotor_mass", "parameter", "Nominal reflected rotor + screw mass per axis [kg]", "kg",
+        _NOMINAL.rotor_mass, min=0.0, max=100.0),
+    Var("leg_mass", "parameter", "Nominal mass of one leg [kg]", "kg", _NOMINAL.leg_mass, min=0.0, max=100.0),
+    Var("viscous_friction", "parameter", "Identified viscous friction estimate f_v [N.s/m]", "N.s/m",
+        _NOMINAL.viscous_friction, min=0.0, max=1e4),
+    Var("coulomb_friction", "parameter", "Identified Coulomb friction estimate f_c [N]", "N",
+        _NOMINAL.coulomb_friction, min=0.0, max=1e3),
+    Var("friction_velocity", "parameter", "Smoothing velocity v_eps of the friction estimate [m/s]", "m/s",
+        _NOMINAL.friction_velocity, min=1e-6, max=1.0),
+    Var("gravity", "parameter", "Gravitational acceleration g of the model, along -y [m/s2]", "m/s2",
+        _NOMINAL.gravity, min=0.0, max=20.0),
+)
+
+
+class ControllerSlave(DescribedSlave):
+    """Computed-torque inner loop + RST outer loop; subclasses set ``CONTROLLER``."""
+
+    CONTROLLER: ClassVar[str] = ""
+    VARIABLES = INPUTS + OUTPUTS + PARAMETERS
+    FEEDTHROUGH = True
+
+    def __init__(self, **kwargs):
+        self._ctrl = None
+        self._fresh = False
+        self._committed: Optional[tuple] = None
+        self._cache_key: Optional[tuple] = None
+        self._cache: tuple = (0.0, 0.0, 0.0)
+        super().__init__(**kwargs)
+
+    # -- variables -----------------------------------------------------------------------------
+    def output_getter(self, name: str) -> Optional[Callable[[], Any]]:
+        index = CONTROLLER_OUTPUTS.index(name)
+        return lambda: self.current_forces()[index]
+
+    def input_setter(self, name: str):
+        def setter(value):
+            setattr(self, name, value)
+            self._fresh = True
+        return setter
+
+    def _inputs(self) -> tuple:
+        values = tuple(getattr(self, n) for n in CONTROLLER_INPUTS)
+        for name, value in zip(CONTROLLER_INPUTS, values):
+            if not math.isfinite(value):
+                unit = "m/s" if name.startswith("qd") else "m"
+                raise ValueError(f"input {name} = {value!r} {unit} must be finite")
+        return values
+
+    # -- model ---------------------------------------------------------------------------------
+    def nominal_model(self) -> RobotParameters:
+        return RobotParameters(
+            leg_length_1=self.leg_length, leg_length_2=self.leg_length, leg_length_3=self.leg_length,
+            platform_mass=self.platform_mass, carriage_mass=self.carriage_mass, rotor_mass=self.rotor_mass,
+            leg_mass=self.leg_mass, viscous_friction=self.viscous_friction,
+            coulomb_friction=self.coulomb_friction, friction_velocity=self.friction_velocity,
+            gravity=self.gravity)
+
+    def load_rst(self):
+        from orthoglide_control.designs import load_design
+
+        if self.rst_file:
+            path = Path(self.rst_file)
+            if not path.is_file():
+                raise ValueError(f"rst_file = {self.rst_file!r} is not a file")
+            try:
+                rst = load_design(path)
+            except (ValueError, KeyError, TypeError) as err:
+                raise ValueError(f"rst_file = {self.rst_file!r} is not a valid RST design: {err}") from err
+            from orthoglide_control.analysis import closed_loop_poles
+
+            worst = max(abs(complex(z)) for z in closed_loop_poles(rst, delay=int(self.loop_delay_steps)))
+            if worst >= 1.0:
+                raise ValueError(f"rst_file = {self.rst_file!r}: the closed loop on the double integrator "
+                                 f"with loop_delay_steps = {self.loop_delay_steps} is unstable "
+                                 f"(largest pole |z| = {worst:.4f}, must be < 1)")
+        else:
+            path = Path(self.resources) / "rst_designs" / f"{self.CONTROLLER}_delay{self.loop_delay_steps}.json"
+            rst = load_design(path)
+        if abs(rst.Te - self.sample_time) > 1e-12 * self.sample_time:
+            raise ValueError(f"the RST design's Te = {rst.Te} s differs from sample_time = "
+                             f"{self.sample_time} s")
+        return rst
+
+    def initialize_model(self) -> None:
+        from orthoglide_control.computed_torque import ComputedTorqueController
+
+        rst = self.load_rst()
+        if rst.T_lead > self.preview_steps:
+            raise ValueError(f"preview_steps = {self.preview_steps} is too small for this design: its T "
+                             f"uses r(t + {rst.T_lead}), so preview_steps must be >= {rst.T_lead} (and the "
+                             "trajectory's preview_steps equal to it)")
+        self._ctrl = ComputedTorqueController(rst, self.nominal_model(), int(self.preview_steps),
+                                              force_limit=self.force_limit)
+
+    # -- law -----------------------------------------------------------------------------------
+    def current_forces(self) -> tuple:
+        """Forces for the current inputs (see the module docstring for the Jacobi case)."""
+        ctrl = self._ctrl
+        if ctrl is None or self.failure is not None:
+            return (math.nan,) * 3 if self.failure else (0.0, 0.0, 0.0)
+        if not self._fresh and self._committed is not None:
+            return self._committed
+        inputs = self._inputs()
+        if inputs == self._cache_key:
+            return self._cache
+        r, q, qd = inputs[0:3], inputs[3:6], inputs[6:9]
+        if not (self._fresh or ctrl.started):
+            forces = inverse_dynamics(q, qd, (0.0, 0.0, 0.0), ctrl.model)  # before any sample
+        else:
+            forces = ctrl.forces(q, qd, r)
+        self._cache_key, self._cache = inputs, forces
+        return forces
+
+    def step(self, current_time: float, step_size: float) -> None:
+        if abs(step_size - self.sample_time) > 1e-9 * self.sample_time:
+            raise ValueError(f"communication step {step_size!r} s differs from sample_time = "
+                             f"{self.sample_time} s: the RST law runs at a fixed sample time")
+        inputs = self._inputs()
+        r, q, qd = inputs[0:3], inputs[3:6], inputs[6:9]
+        self._fresh = True  # the inputs of this sample are the ones to commit
+        self._committed = self.current_forces()
+        self._ctrl.commit(q, r)
+        self._fresh = False
+        self._cache_key = None

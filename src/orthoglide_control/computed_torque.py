@@ -1,0 +1,98 @@
+"""Computed-torque control with an RST outer loop per axis (paper Fig. 1-2): the run-time law of
+every controller FMU (CTC, GPC and RGPC differ only in their RST polynomials).
+
+Inner loop (eq. 1-2): ``Γ = Â(q) w + ĥ(q, q̇)`` with the NOMINAL model (``orthoglide_model``),
+identified friction estimate included, which leaves three decoupled double integrators ``q̈ = w``.
+Outer loop, axis i: ``S Δw_i(t) = -R q_i(t) + T(z) r_i(t)`` (:class:`~orthoglide_control.rst.RstFilter`).
+
+Which velocity: the inner loop evaluates ĥ and the friction estimate at the MEASURED joint velocity
+``qd_meas``; the RST loop sees only the measured positions ``q_meas``.
+
+Plain float math (no numpy) on the per-sample path.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from orthoglide_model import RobotParameters, inverse_dynamics
+
+from .rst import RstController, RstFilter
+
+__all__ = ["ComputedTorqueController"]
+
+Vec3 = tuple[float, float, float]
+
+
+class ComputedTorqueController:
+    """Three-axis computed-torque + RST controller.
+
+    Parameters
+    ----------
+    rst : RstController
+        Outer-loop design (one per axis, identical on the three axes).
+    model : RobotParameters
+        Nominal model of the inner loop (masses, geometry, identified friction estimate).
+    preview_steps : int
+        P: the reference input is r(t+P) [m]; a FIFO keeps r(t..t+P). Must be >= ``rst.T_lead``.
+    force_limit : float
+        Saturation of each actuator force [N]; ``0`` disables it. The RST state is not modified by
+        the saturation.
+
+    Examples
+    --------
+    >>> from orthoglide_control.ctc import ctc_rst
+    >>> ctrl = ComputedTorqueController(ctc_rst(), RobotParameters.nominal(), preview_steps=10)
+    >>> L = 0.31058
+    >>> [round(f, 3) for f in ctrl.forces((L, L, L), (0.0, 0.0, 0.0), (L, L, L))]  # gravity only
+    [0.0, 131.454, 0.0]
+    """
+
+    def __init__(self, rst: RstController, model: RobotParameters, preview_steps: int,
+                 force_limit: float = 0.0):
+        if not (math.isfinite(force_limit) and force_limit >= 0.0):
+            raise ValueError(f"force_limit = {force_limit!r} N must be >= 0 (0: no limit)")
+        self.rst = rst
+        self.model = model
+        self.preview_steps = preview_steps
+        self.force_limit = force_limit
+        self._axes = [RstFilter(rst, preview_steps) for _ in range(3)]
+        self._started = False
+
+    @property
+    def started(self) -> bool:
+        return self._started
+
+    def start(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> None:
+        """Fill the histories at rest: y = q_meas(t0) [m], every reference slot = r(t0+P) [m].
+
+        Trajectories start at rest after a delay of at least P samples, so r(t0..t0+P) are equal.
+        """
+        for axis, y, r in zip(self._axes, q_meas, r_newest):
+            axis.reset(y, r)
+        self._started = True
+
+    def acceleration_command(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> Vec3:
+        """Outer-loop output w [m/s²] (pure)."""
+        if not self._started:
+            self.start(q_meas, r_newest)
+        a = self._axes
+        return (a[0].output(q_meas[0], r_newest[0]), a[1].output(q_meas[1], r_newest[1]),
+                a[2].output(q_meas[2], r_newest[2]))
+
+    def forces(self, q_meas: Sequence[float], qd_meas: Sequence[float], r_newest: Sequence[float]) -> Vec3:
+        """Actuator forces Γ [N] for the inputs of the current sample (pure: no state change)."""
+        w = self.acceleration_command(q_meas, r_newest)
+        gamma = inverse_dynamics(q_meas, qd_meas, w, self.model)
+        limit = self.force_limit
+        if limit > 0.0:
+            gamma = tuple(min(limit, max(-limit, g)) for g in gamma)
+        return gamma
+
+    def commit(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> None:
+        """Advance every axis by one sample with the inputs of that sample."""
+        if not self._started:
+            self.start(q_meas, r_newest)
+        for axis, y, r in zip(self._axes, q_meas, r_newest):
+            axis.commit(y, r)
