@@ -45,6 +45,7 @@ class FmuSource:
 
 FMU_SOURCES: tuple[FmuSource, ...] = (
     FmuSource("OrthoglidePlant", "plant_fmu/OrthoglidePlant.py"),
+    FmuSource("TrajectoryGenerator", "trajectory_fmu/TrajectoryGenerator.py"),
     FmuSource("CtcController", "controller_fmu/CtcController.py", "ctc"),
     FmuSource("GpcController", "controller_fmu/GpcController.py", "gpc"),
     FmuSource("RgpcController", "controller_fmu/RgpcController.py", "rgpc"),

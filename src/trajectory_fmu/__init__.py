@@ -1,0 +1,1 @@
+"""Source of the TrajectoryGenerator FMU (the script ``TrajectoryGenerator.py`` is what pythonfmu bundles)."""
