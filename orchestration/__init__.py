@@ -5,5 +5,9 @@ model or controller packages, so a foreign FMU is driven exactly like ours.
 """
 
 from .component import FmuComponent, FmuError
+from .master import EXCHANGES, Master, SimulationResult, simulate
+from .results import write_result
+from .system import ComponentSpec, Connection, SpecError, SystemSpec
 
-__all__ = ["FmuComponent", "FmuError"]
+__all__ = ["FmuComponent", "FmuError", "Master", "SimulationResult", "simulate", "EXCHANGES",
+           "write_result", "ComponentSpec", "Connection", "SpecError", "SystemSpec"]

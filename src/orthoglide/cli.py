@@ -1,12 +1,15 @@
 """The ``orthoglide`` command line.
 
-Sub-commands: ``build`` (the FMUs), ``demo`` (the plant held by gravity compensation), and the
-others registered by their modules. Usage errors exit with code 2 and a one-line message.
+Sub-commands: ``build`` (the FMUs), ``design`` (the RST designs), ``run`` (one closed-loop
+scenario), ``compare`` (two result CSVs), ``campaign`` (the paper's experiments) and ``demo``.
+Usage errors exit with code 2 and a one-line message naming the bad value; a failed simulation
+exits with 1 after writing what it recorded.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 __all__ = ["main", "build_parser"]
@@ -28,6 +31,141 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_bar(label: str):
+    from tqdm import tqdm
+
+    bar = tqdm(total=None, desc=label, unit="step", leave=False, file=sys.stderr,
+               disable=not sys.stderr.isatty())
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+        if done >= total:
+            bar.close()
+    return update
+
+
+def scenario_from_args(args: argparse.Namespace):
+    from .scenarios import Scenario, parse_param
+
+    params = dict(parse_param(p) for p in args.param or [])
+    return Scenario(controller=args.controller, trajectory=args.trajectory,
+                    max_acceleration=args.max_acceleration, size=args.size,
+                    noise_variance=args.noise_variance, seed=args.seed, load_mass=args.load_mass,
+                    load_time=args.load_time, uncertainty=not args.no_uncertainty,
+                    stop_time=args.stop_time, exchange=args.exchange, params=params, fmu_dir=args.fmus)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .runner import RunFailed, run_scenario
+
+    scenario = scenario_from_args(args)
+    try:
+        result = run_scenario(scenario, args.out, progress=_progress_bar("run"))
+    except RunFailed as err:
+        print(f"orthoglide run: simulation failed: {err}", file=sys.stderr)
+        return 1
+    print(f"wrote {args.out} ({len(result.data)} rows, {result.exchange} exchange, order "
+          f"{' -> '.join(result.order)})")
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import compare_files
+
+    rows = compare_files(args.result, args.reference, columns=args.columns, rtol=args.rtol, atol=args.atol,
+                         tube_dx=args.tube_dx, tube_dy=args.tube_dy)
+    width = max(len(r.column) for r in rows)
+    print(f"{'column':<{width}}  {'max |dev|':>11}  {'at t [s]':>9}  {'allowed':>11}  tube  ok")
+    for r in rows:
+        print(f"{r.column:<{width}}  {r.max_abs_deviation:11.4g}  {r.at_time:9.4f}  {r.allowed:11.4g}  "
+              f"{r.tube_outliers:4d}  {'yes' if r.ok else 'NO'}")
+    failed = [r.column for r in rows if not r.ok]
+    print(f"{len(rows) - len(failed)}/{len(rows)} columns within tolerance (rtol={args.rtol}, atol={args.atol})")
+    return 1 if failed else 0
+
+
+def _cmd_campaign(args: argparse.Namespace) -> int:
+    from .campaign import run_paper_campaign
+
+    report = run_paper_campaign(args.out, jobs=args.jobs, fmu_dir=args.fmus, quick=args.quick)
+    print(f"report: {report}")
+    return 0
+
+
+def _finite(kind: str, low: float | None = None, strict: bool = False):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text!r} must be finite ({kind})")
+        if low is not None and (value <= low if strict else value < low):
+            raise argparse.ArgumentTypeError(f"{value!r} must be {'>' if strict else '>='} {low} ({kind})")
+        return value
+    return parse
+
+
+def _add_run_parser(sub) -> None:
+    from .scenarios import TRAJECTORIES
+
+    p = sub.add_parser("run", help="simulate one closed-loop scenario and write a result CSV")
+    p.add_argument("--controller", default="gpc", help="ctc, gpc, rgpc or the path of an FMU with the "
+                   "standard controller I/O (default: gpc)")
+    p.add_argument("--trajectory", default="triangle", choices=TRAJECTORIES, help="reference figure "
+                   "(default: triangle)")
+    p.add_argument("--max-acceleration", type=_finite("m/s²", 0.0, strict=True), default=1.0,
+                   help="peak platform acceleration of the figure [m/s²] (default: 1)")
+    p.add_argument("--size", type=_finite("m", 0.0, strict=True), default=0.05,
+                   help="triangle edge / circle diameter [m] (default: 0.05)")
+    p.add_argument("--noise-variance", type=_finite("m²", 0.0), default=1e-9,
+                   help="position-sensor noise variance [m²] (default: 1e-9, the paper's)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (default: 0)")
+    p.add_argument("--load-mass", type=_finite("kg", 0.0), default=0.0,
+                   help="step load on the platform [kg] (default: 0, none)")
+    p.add_argument("--load-time", type=_finite("s", 0.0), default=0.0, help="time of the load step [s]")
+    p.add_argument("--stop-time", type=_finite("s", 0.0, strict=True), default=None,
+                   help="end of the run [s] (default: end of the figure + 0.1 s)")
+    p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered",
+                   help="ordered: dependency-ordered exchange, no added delay (default); jacobi: "
+                        "reproduce a Jacobi host (one more sample of delay, delay-1 designs)")
+    p.add_argument("--no-uncertainty", action="store_true", help="plant = nominal model (default: the "
+                   "paper-style parameter and leg-length errors)")
+    p.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
+                   help="start value of any FMU parameter (components: trajectory, controller, plant)")
+    p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
+    p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
+    p.set_defaults(func=_cmd_run)
+
+
+def _add_compare_parser(sub) -> None:
+    p = sub.add_parser("compare", help="compare a result CSV with a reference CSV (exit 0: within "
+                       "tolerance, 1: not)")
+    p.add_argument("result")
+    p.add_argument("reference")
+    p.add_argument("--columns", nargs="+", help="columns to compare (default: all of the reference)")
+    p.add_argument("--rtol", type=_finite("relative", 0.0), default=1e-6, help="relative tolerance (1e-6)")
+    p.add_argument("--atol", type=_finite("column unit", 0.0), default=1e-9,
+                   help="absolute tolerance in each column's unit (1e-9)")
+    p.add_argument("--tube-dx", type=int, default=1, help="FMPy tube width in samples (1)")
+    p.add_argument("--tube-dy", type=_finite("fraction of range", 0.0), default=None,
+                   help="FMPy tube height as a fraction of the reference's range (default: rtol)")
+    p.set_defaults(func=_cmd_compare)
+
+
+def _add_campaign_parser(sub) -> None:
+    p = sub.add_parser("campaign", help="run an experiment campaign")
+    p.add_argument("kind", choices=("paper",), help="paper: the experiments of the paper (§5-6)")
+    p.add_argument("--out", default="results/paper", help="output folder (default: results/paper)")
+    p.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
+    p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
+    p.add_argument("--quick", action="store_true", help="a reduced campaign (2 accelerations, short "
+                   "load run) to check the pipeline")
+    p.set_defaults(func=_cmd_campaign)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="orthoglide", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -37,22 +175,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="*", help="model identifiers to build (default: all)")
     p.set_defaults(func=_cmd_build)
 
+    from orthoglide_control.design_cli import add_design_parser
+
+    add_design_parser(sub)
+    _add_run_parser(sub)
+    _add_compare_parser(sub)
+    _add_campaign_parser(sub)
+
     p = sub.add_parser("demo", help="simulate the plant FMU held at the isotropic point by gravity "
                                     "compensation and write a CSV")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
     p.add_argument("--out", default="results/demo/gravity_hold.csv", help="result CSV")
     p.add_argument("--stop-time", type=float, default=0.5, help="simulated time [s] (default 0.5)")
     p.set_defaults(func=_cmd_demo)
-    _register_optional(sub)
     return parser
-
-
-def _register_optional(sub) -> None:
-    try:
-        from orthoglide_control.design_cli import add_design_parser
-    except ImportError:  # the design library is optional until it lands
-        return
-    add_design_parser(sub)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -61,10 +197,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        print(f"orthoglide {args.command}: interrupted", file=sys.stderr)
         return 130
-    except (ValueError, OSError) as err:
-        print(f"orthoglide {args.command}: error: {err}", file=sys.stderr)
+    except (ValueError, OSError, KeyError) as err:
+        message = err.args[0] if isinstance(err, KeyError) and err.args else err
+        print(f"orthoglide {args.command}: error: {message}", file=sys.stderr)
         return 2
 
 

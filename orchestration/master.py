@@ -1,0 +1,277 @@
+"""The master algorithm: load the FMUs of a :class:`~orchestration.system.SystemSpec`, check and
+order the connections, and step every FMU at one communication step on the grid
+``t_k = t0 + k·h``.
+
+Exchange at each communication point (``exchange="ordered"``, the default): first every output
+that depends on no input (the plant's, the trajectory's), then, component by component in the
+order of the direct-feedthrough graph declared in the modelDescriptions, set its inputs and read
+its feedthrough outputs. So the controller's output at t_k uses the plant's output at t_k: no
+sample of delay is added. ``exchange="jacobi"`` reproduces a Jacobi host (ecos, libcosim, FMPy's
+``simulate_ssp``): read every output, then set every input, which adds one sample of delay on every
+feedthrough path.
+
+Any FMI status worse than OK stops the run; every instance is terminated and freed, and the rows
+recorded so far are kept in the result together with the error.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+
+from .component import FmuComponent, FmuError
+from .results import Recorder, write_result
+from .system import SpecError, SystemSpec
+
+__all__ = ["Master", "SimulationResult", "simulate", "EXCHANGES"]
+
+EXCHANGES = ("ordered", "jacobi")
+Progress = Callable[[int, int], None]
+
+
+@dataclass
+class SimulationResult:
+    """Recorded rows (``time`` first), the unit of each column and, for a failed run, the error."""
+
+    columns: list[str]
+    data: np.ndarray
+    units: dict[str, Optional[str]]
+    order: list[str]
+    exchange: str
+    step_size: float
+    error: Optional[BaseException] = None
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    def column(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+    def write(self, path, sidecar: dict | None = None):
+        """Write the CSV and its JSON side-car (units, exchange, step, error, plus ``sidecar``)."""
+        meta = {"units": self.units, "exchange": self.exchange, "step_size_s": self.step_size,
+                "order": self.order, "rows": int(len(self.data)), "warnings": self.warnings,
+                "error": None if self.error is None else str(self.error)}
+        meta.update(sidecar or {})
+        return write_result(path, self.columns, self.data, meta)
+
+
+@dataclass
+class _Port:
+    """Value references of one component, with cache indices of the connected sources."""
+
+    component: FmuComponent
+    state_vrs: list[int]
+    state_slots: list[int]
+    feedthrough_vrs: list[int]
+    feedthrough_slots: list[int]
+    input_vrs: list[int]
+    input_sources: list[int]
+    late_vrs: list[int]
+    late_sources: list[int]
+
+
+class Master:
+    """Co-simulation of ``spec`` with communication step ``step_size`` [s].
+
+    Parameters
+    ----------
+    spec : SystemSpec
+        Components and connections.
+    step_size : float
+        Communication step h [s] (the controllers' sample time).
+    exchange : {"ordered", "jacobi"}
+        Data exchange at each communication point (module docstring).
+    """
+
+    def __init__(self, spec: SystemSpec, step_size: float, exchange: str = "ordered"):
+        if not (isinstance(step_size, (int, float)) and math.isfinite(step_size) and step_size > 0):
+            raise ValueError(f"step_size = {step_size!r} s must be a finite number > 0")
+        if exchange not in EXCHANGES:
+            raise ValueError(f"exchange = {exchange!r}; allowed: {', '.join(EXCHANGES)}")
+        self.spec = spec
+        self.step_size = float(step_size)
+        self.exchange = exchange
+        self.warnings: list[str] = []
+
+    # -- set-up --------------------------------------------------------------------------------
+    def _load(self) -> dict[str, FmuComponent]:
+        components = {}
+        try:
+            for c in self.spec.components:
+                components[c.name] = FmuComponent(c.name, c.path)
+        except BaseException:
+            for comp in components.values():
+                comp.close()
+            raise
+        return components
+
+    def _check_connections(self, components) -> None:
+        for con in self.spec.connections:
+            src, dst = components[con.src_component], components[con.dst_component]
+            try:
+                s, d = src.variable(con.src_variable), dst.variable(con.dst_variable)
+            except KeyError as err:
+                raise SpecError(f"connection {con}: {err.args[0]}") from None
+            if s.causality != "output":
+                raise SpecError(f"connection {con}: {con.src_component}.{con.src_variable} has causality "
+                                f"{s.causality!r}, expected 'output'")
+            if d.causality != "input":
+                raise SpecError(f"connection {con}: {con.dst_component}.{con.dst_variable} has causality "
+                                f"{d.causality!r}, expected 'input'")
+            if s.type != d.type or s.type != "Real":
+                raise SpecError(f"connection {con}: types {s.type} -> {d.type}; only Real -> Real is supported")
+            if s.unit and d.unit and s.unit != d.unit:
+                raise SpecError(f"connection {con}: unit {s.unit!r} -> {d.unit!r} do not agree")
+            if not (s.unit and d.unit) and s.unit != d.unit:
+                self.warnings.append(f"connection {con}: unit {s.unit!r} -> {d.unit!r} (one side declares none)")
+
+    def _order(self, components) -> list[str]:
+        """Topological order of the feedthrough graph; an algebraic loop is an error."""
+        needs: dict[str, set[str]] = {name: set() for name in components}
+        for con in self.spec.connections:
+            deps = components[con.dst_component].output_dependencies()
+            if any(d is None or con.dst_variable in d for d in deps.values()):
+                needs[con.dst_component].add(con.src_component)
+        order, done = [], set()
+        while len(order) < len(needs):
+            ready = [n for n in needs if n not in done and needs[n] <= done]
+            if not ready:
+                loop = sorted(n for n in needs if n not in done)
+                raise SpecError(f"algebraic loop through the direct-feedthrough outputs of {loop}: every "
+                                "one needs another's output of the same communication point (check the "
+                                "ModelStructure/Outputs dependencies of these FMUs)")
+            ready.sort(key=[c.name for c in self.spec.components].index)
+            order.extend(ready)
+            done.update(ready)
+        return order
+
+    def _ports(self, components, order) -> tuple[list[_Port], list[str], dict]:
+        columns, units, slot = [], {}, {}
+        ports = []
+        for name in order:
+            comp = components[name]
+            deps = comp.output_dependencies()
+            state, through = [], []
+            for out in comp.names_with("output"):
+                var = comp.variable(out)
+                if var.type != "Real":
+                    continue
+                slot[(name, out)] = len(columns)
+                columns.append(f"{name}.{out}")
+                units[f"{name}.{out}"] = var.unit
+                (state if deps.get(out) == [] else through).append(out)
+            incoming = [c for c in self.spec.connections if c.dst_component == name]
+            # inputs that some output depends on are set before those outputs are read; the others
+            # (e.g. every input of the plant) once every output of the point is known
+            early = [c for c in incoming
+                     if any(d is None or c.dst_variable in d for d in deps.values())]
+            late = [c for c in incoming if c not in early]
+            ports.append(_Port(
+                comp,
+                comp.value_references(state), [slot[(name, o)] for o in state],
+                comp.value_references(through), [slot[(name, o)] for o in through],
+                comp.value_references([c.dst_variable for c in early]),
+                [(c.src_component, c.src_variable) for c in early],
+                comp.value_references([c.dst_variable for c in late]),
+                [(c.src_component, c.src_variable) for c in late],
+            ))
+        for port in ports:
+            port.input_sources = [slot[s] for s in port.input_sources]
+            port.late_sources = [slot[s] for s in port.late_sources]
+        return ports, columns, units
+
+    # -- run -----------------------------------------------------------------------------------
+    def run(self, stop_time: float, start_time: float = 0.0, progress: Progress | None = None) -> SimulationResult:
+        """Simulate from ``start_time`` to ``stop_time`` [s]; never raises for an FMU failure."""
+        h = self.step_size
+        span = stop_time - start_time
+        steps = round(span / h)
+        if not (math.isfinite(span) and span > 0 and abs(steps * h - span) <= 1e-9 * max(1.0, span)):
+            raise ValueError(f"stop_time - start_time = {span!r} s must be a positive multiple of the "
+                             f"step size {h} s")
+        components = self._load()
+        result = None
+        try:
+            self._check_connections(components)
+            order = self._order(components)
+            ports, columns, units = self._ports(components, order)
+            recorder = Recorder(columns, steps + 1)
+            result = SimulationResult(recorder.columns, recorder.data, {"time": "s", **units}, order,
+                                      self.exchange, h, warnings=self.warnings)
+            try:
+                self._initialize(ports, start_time, stop_time)
+                self._loop(ports, len(columns), recorder, start_time, steps, progress)
+            except (FmuError, KeyboardInterrupt) as err:
+                result.error = err
+            result.data = recorder.data
+        finally:
+            for comp in components.values():
+                comp.close()
+        return result
+
+    def _initialize(self, ports, start_time, stop_time) -> None:
+        for port, spec in ((p, self.spec.component(p.component.name)) for p in ports):
+            port.component.instantiate()
+            port.component.set_parameters(spec.parameters)
+            port.component.initialize(start_time, stop_time)
+
+    def _loop(self, ports, width, recorder, t0, steps, progress) -> None:
+        h = self.step_size
+        cache = [0.0] * width
+        exchange = self._exchange_ordered if self.exchange == "ordered" else self._exchange_jacobi
+        report_every = max(1, steps // 100)
+        for k in range(steps + 1):
+            t = t0 + k * h
+            for port in ports:
+                port.component.time = t
+            exchange(ports, cache)
+            recorder.record(t, cache)
+            if k == steps:
+                break
+            for port in ports:
+                port.component.do_step(t, h)
+            if progress is not None and (k + 1) % report_every == 0:
+                progress(k + 1, steps)
+        if progress is not None:
+            progress(steps, steps)
+
+    @staticmethod
+    def _exchange_ordered(ports, cache) -> None:
+        for p in ports:
+            if p.state_vrs:
+                for slot, value in zip(p.state_slots, p.component.get_real(p.state_vrs)):
+                    cache[slot] = value
+        for p in ports:
+            if p.input_vrs:
+                p.component.set_real(p.input_vrs, [cache[s] for s in p.input_sources])
+            if p.feedthrough_vrs:
+                for slot, value in zip(p.feedthrough_slots, p.component.get_real(p.feedthrough_vrs)):
+                    cache[slot] = value
+        for p in ports:
+            if p.late_vrs:
+                p.component.set_real(p.late_vrs, [cache[s] for s in p.late_sources])
+
+    @staticmethod
+    def _exchange_jacobi(ports, cache) -> None:
+        for p in ports:
+            for vrs, slots in ((p.state_vrs, p.state_slots), (p.feedthrough_vrs, p.feedthrough_slots)):
+                if vrs:
+                    for slot, value in zip(slots, p.component.get_real(vrs)):
+                        cache[slot] = value
+        for p in ports:
+            if p.input_vrs:
+                p.component.set_real(p.input_vrs, [cache[s] for s in p.input_sources])
+            if p.late_vrs:
+                p.component.set_real(p.late_vrs, [cache[s] for s in p.late_sources])
+
+
+def simulate(spec: SystemSpec, stop_time: float, step_size: float, start_time: float = 0.0,
+             exchange: str = "ordered", progress: Progress | None = None) -> SimulationResult:
+    """Convenience wrapper: ``Master(spec, step_size, exchange).run(stop_time, start_time)``."""
+    return Master(spec, step_size, exchange).run(stop_time, start_time, progress)

@@ -1,0 +1,109 @@
+"""Declarative description of a co-simulation: components (name, FMU path, parameters) and
+connections ``src.var -> dst.var``. Plain data, JSON round-trip; no FMI calls here."""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+__all__ = ["ComponentSpec", "Connection", "SystemSpec", "SpecError"]
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class SpecError(ValueError):
+    """A system description is malformed (the message names the offending entry)."""
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """One FMU instance: its name (column prefix), the FMU file and parameter start values."""
+
+    name: str
+    path: str
+    parameters: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not _NAME.match(self.name):
+            raise SpecError(f"component name {self.name!r} must be an identifier")
+
+
+@dataclass(frozen=True)
+class Connection:
+    """``src_component.src_variable -> dst_component.dst_variable``."""
+
+    src_component: str
+    src_variable: str
+    dst_component: str
+    dst_variable: str
+
+    @classmethod
+    def parse(cls, text: str) -> "Connection":
+        """Parse ``"plant.q_meas_1 -> controller.q_meas_1"``."""
+        parts = [p.strip() for p in text.split("->")]
+        if len(parts) != 2 or not all("." in p for p in parts):
+            raise SpecError(f"connection {text!r} must read 'component.variable -> component.variable'")
+        (sc, sv), (dc, dv) = (p.split(".", 1) for p in parts)
+        return cls(sc, sv, dc, dv)
+
+    def __str__(self) -> str:
+        return f"{self.src_component}.{self.src_variable} -> {self.dst_component}.{self.dst_variable}"
+
+
+@dataclass(frozen=True)
+class SystemSpec:
+    """Components and connections of one co-simulation."""
+
+    components: tuple[ComponentSpec, ...]
+    connections: tuple[Connection, ...]
+
+    def __post_init__(self):
+        names = [c.name for c in self.components]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise SpecError(f"duplicate component names: {duplicates}")
+        known = set(names)
+        targets = set()
+        for con in self.connections:
+            for comp in (con.src_component, con.dst_component):
+                if comp not in known:
+                    raise SpecError(f"connection {con}: unknown component {comp!r}; known: {sorted(known)}")
+            target = (con.dst_component, con.dst_variable)
+            if target in targets:
+                raise SpecError(f"connection {con}: input {con.dst_component}.{con.dst_variable} is "
+                                "already connected")
+            targets.add(target)
+
+    def component(self, name: str) -> ComponentSpec:
+        for c in self.components:
+            if c.name == name:
+                return c
+        raise KeyError(f"no component {name!r}")
+
+    def to_dict(self) -> dict:
+        return {
+            "components": [{"name": c.name, "path": str(c.path), "parameters": dict(c.parameters)}
+                           for c in self.components],
+            "connections": [str(c) for c in self.connections],
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> "SystemSpec":
+        try:
+            components = tuple(ComponentSpec(c["name"], str(c["path"]), dict(c.get("parameters", {})))
+                               for c in data["components"])
+            connections = tuple(Connection.parse(c) for c in data["connections"])
+        except (KeyError, TypeError) as err:
+            raise SpecError(f"system description lacks {err}: expected 'components' (name, path, "
+                            "parameters) and 'connections' ('a.x -> b.y')") from err
+        return cls(components, connections)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "SystemSpec":
+        try:
+            return cls.from_dict(json.loads(Path(path).read_text()))
+        except json.JSONDecodeError as err:
+            raise SpecError(f"{path}: not valid JSON ({err})") from err

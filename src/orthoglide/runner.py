@@ -1,0 +1,61 @@
+"""Run one scenario through the FMPy master and write its CSV with a JSON side-car."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+from dataclasses import asdict
+from importlib import metadata
+from pathlib import Path
+from typing import Callable
+
+from orchestration import Master, SimulationResult
+
+from .scenarios import SAMPLE_TIME, Scenario, build_system
+
+__all__ = ["run_scenario", "RunFailed", "provenance"]
+
+
+class RunFailed(RuntimeError):
+    """The co-simulation stopped on an FMU error; the partial result was written."""
+
+
+def _file_hash(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def provenance(spec, fmu_dir: str) -> dict:
+    """FMU file hashes, the build's source hash and software versions for a side-car."""
+    manifest = Path(fmu_dir) / "manifest.json"
+    build = json.loads(manifest.read_text()) if manifest.exists() else {}
+    versions = {"python": platform.python_version()}
+    for name in ("fmpy", "pythonfmu", "numpy", "orthoglide-fmi"):
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return {"fmus": {c.name: {"path": str(c.path), "sha256": _file_hash(c.path)} for c in spec.components},
+            "build_source_hash": build.get("source_hash"), "versions": versions}
+
+
+def run_scenario(scenario: Scenario, out: str | Path | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> SimulationResult:
+    """Simulate ``scenario``; write ``out`` (CSV) and ``out.json`` if given, also on failure.
+
+    Raises
+    ------
+    RunFailed
+        After writing the partial result, if an FMU reported an error.
+    """
+    spec, stop = build_system(scenario)
+    result = Master(spec, SAMPLE_TIME, scenario.exchange).run(stop, progress=progress)
+    if out is not None:
+        sidecar = {"scenario": {k: (dict(v) if k == "params" else v) for k, v in asdict(scenario).items()},
+                   "system": spec.to_dict(), "stop_time_s": stop, "seed": scenario.seed,
+                   **provenance(spec, scenario.fmu_dir)}
+        result.write(out, sidecar)
+    if not result.ok:
+        where = f"; partial result ({len(result.data)} rows) in {out}" if out is not None else ""
+        raise RunFailed(f"{result.error}{where}")
+    return result
