@@ -27,7 +27,8 @@ test: fmus
 	$(PY) -m pytest -n $(JOBS) -q
 
 reproduce: fmus
-	$(CLI) demo --fmus fmus --out results/demo/gravity_hold.csv
+	$(CLI) campaign paper --out results/paper --jobs $(JOBS) --fmus fmus
+	@echo "report: results/paper/REPORT.md"
 
 clean:
 	rm -rf fmus/*.fmu fmus/manifest.json results .pytest_cache
