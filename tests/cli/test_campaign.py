@@ -1,0 +1,80 @@
+"""The paper campaign end to end (quick variant) and the claim checks of the report."""
+
+import pandas as pd
+import pytest
+
+from orthoglide.campaign import run_paper_campaign
+from orthoglide.report import evaluate_claims, markdown_table
+
+METRICS_COLUMNS = ["trajectory", "controller", "max_acceleration_mps2", "rmse_m", "max_error_m",
+                   "force_noise_rms_N", "force_peak_N"]
+
+
+@pytest.fixture(scope="module")
+def campaign(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    report = run_paper_campaign(out, jobs=2, fmu_dir=str(fmu_dir), quick=True)
+    return out, report
+
+
+def test_campaign_writes_tables_figures_and_report(campaign):
+    out, report = campaign
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert list(metrics.columns) == METRICS_COLUMNS
+    assert len(metrics) == 2 * 2 * 3  # shapes x accelerations x controllers
+    assert (metrics["rmse_m"] > 0).all() and (metrics["force_noise_rms_N"] > 0).all()
+    disturbance = pd.read_csv(out / "disturbance.csv")
+    assert list(disturbance.columns) == ["controller", "load_mass_kg", "peak_error_m", "settling_time_s"]
+    assert sorted(disturbance["controller"]) == ["ctc", "gpc", "rgpc"]
+    for name in ("fig10_paths_triangle.png", "fig11_errors_circle.png", "fig12_rmse_vs_acceleration.png",
+                 "fig13_force_noise_triangle.png", "fig14_load_step.png", "rgpc_tradeoff.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    text = report.read_text()
+    assert "## The paper's claims" in text and text.count("| holds |") + text.count("does not hold") == 6
+    tradeoff = pd.read_csv(out / "tradeoff.csv")
+    assert not tradeoff.loc[tradeoff["setting"] == "|u|<=3", "feasible"].item()  # shown as infeasible
+    assert (tradeoff.loc[tradeoff["feasible"], "force_noise_rms_N"] > 0).all()
+
+
+def test_the_paper_ordering_is_reproduced(campaign):
+    out, _ = campaign
+    m = pd.read_csv(out / "metrics.csv").set_index(["trajectory", "max_acceleration_mps2", "controller"])
+    for shape in ("triangle", "circle"):
+        assert m.loc[(shape, 5.0, "gpc"), "rmse_m"] < m.loc[(shape, 5.0, "ctc"), "rmse_m"]
+        assert m.loc[(shape, 5.0, "rgpc"), "force_noise_rms_N"] * 3 < m.loc[(shape, 5.0, "gpc"), "force_noise_rms_N"]
+
+
+def _metrics(ctc, gpc, rgpc, noise=(60.0, 220.0, 19.0)):
+    rows = []
+    for i, a in enumerate((1.0, 5.0)):
+        for name, rmse, n in (("ctc", ctc, noise[0]), ("gpc", gpc, noise[1]), ("rgpc", rgpc, noise[2])):
+            rows.append({"trajectory": "triangle", "controller": name, "max_acceleration_mps2": a,
+                         "rmse_m": rmse[i], "max_error_m": 0.0, "force_noise_rms_N": n, "force_peak_N": 0.0})
+    return pd.DataFrame(rows)
+
+
+def _disturbance(gpc_settling, rgpc_settling):
+    return pd.DataFrame([{"controller": "gpc", "load_mass_kg": 1.0, "peak_error_m": 2e-5,
+                          "settling_time_s": gpc_settling},
+                         {"controller": "rgpc", "load_mass_kg": 1.0, "peak_error_m": 6e-5,
+                          "settling_time_s": rgpc_settling}])
+
+
+def test_claims_hold_on_a_paper_like_table():
+    claims = evaluate_claims(_metrics((2e-5, 1.3e-4), (1.5e-5, 3e-5), (1.2e-5, 3.2e-5)), _disturbance(0.05, 0.13))
+    assert [c.holds for c in claims] == [True] * 6
+
+
+def test_claims_that_fail_are_reported_as_failing():
+    claims = evaluate_claims(_metrics((2e-5, 1.3e-4), (1.5e-5, 1.4e-5), (3e-5, 2e-4), noise=(60, 220, 100)),
+                             _disturbance(0.13, 0.05))
+    verdict = {c.text.split(" (")[0]: c.holds for c in claims}
+    assert verdict["RMSE grows with the acceleration for all controllers"] is False  # gpc decreases
+    assert verdict["GPC and RGPC track better than CTC"] is False
+    assert verdict["RGPC rejects the 1 kg load step more slowly than GPC"] is False
+    assert not claims[3].holds  # noise only 0.6x of CTC
+
+
+def test_markdown_table_escapes_pipes():
+    text = markdown_table(pd.DataFrame({"setting": ["|u|<=3"], "x": [1.23456]}), {"x": ".3g"})
+    assert "\\|u\\|<=3" in text and "1.23" in text
