@@ -13,7 +13,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["Recorder", "write_result", "atomic_write_text"]
+__all__ = ["Recorder", "write_result", "atomic_write_text", "ensure_writable_folder"]
 
 
 class Recorder:
@@ -34,6 +34,26 @@ class Recorder:
     def data(self) -> np.ndarray:
         """The rows recorded so far."""
         return self._data[: self.rows]
+
+
+def ensure_writable_folder(folder: str | Path) -> Path:
+    """Create ``folder`` if needed and check that files can be written in it (before a long run).
+
+    Raises
+    ------
+    OSError
+        With a message naming the folder and the reason.
+    """
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-test.", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        reason = "a file is in the way" if isinstance(err, (FileExistsError, NotADirectoryError)) else err.strerror
+        raise OSError(f"output folder {folder} is not writable: {reason}") from None
+    return folder
 
 
 def atomic_write_text(path: Path, text: str) -> None:

@@ -25,6 +25,8 @@ from typing import Callable, Mapping
 
 import pandas as pd
 
+from orchestration.results import atomic_write_text, ensure_writable_folder
+
 from . import metrics as M
 from .scenarios import Scenario
 
@@ -257,11 +259,7 @@ def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir
     from .cli import _progress_bar
     from .report import write_report
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    probe = out / ".write-test"
-    probe.write_text("")  # an unwritable folder fails here, before any run
-    probe.unlink()
+    out = ensure_writable_folder(out)  # an unwritable folder fails here, before any run
     runs_dir = out / "runs"
     all_jobs, designs = paper_jobs(fmu_dir, out / "designs", quick=quick)
     print(f"{len(all_jobs)} runs on {jobs} process(es) -> {runs_dir}")
@@ -271,9 +269,8 @@ def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir
     metrics = tracking_table(all_jobs, runs_dir, ok)
     disturbance = disturbance_table(runs_dir, ok)
     tradeoff = tradeoff_table(designs, all_jobs, runs_dir, ok)
-    metrics.to_csv(out / "metrics.csv", index=False, float_format="%.9g")
-    disturbance.to_csv(out / "disturbance.csv", index=False, float_format="%.9g")
-    tradeoff.to_csv(out / "tradeoff.csv", index=False, float_format="%.9g")
+    for name, table in (("metrics", metrics), ("disturbance", disturbance), ("tradeoff", tradeoff)):
+        atomic_write_text(out / f"{name}.csv", table.to_csv(index=False, float_format="%.9g"))
     figures = draw_figures(out, runs_dir, ok, metrics, tradeoff)
     infeasible = json.loads((out / "designs" / "infeasible.json").read_text())
     return write_report(out, metrics, disturbance, tradeoff, figures, failures, infeasible, quick=quick)

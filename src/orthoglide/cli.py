@@ -49,7 +49,8 @@ def _progress_bar(label: str):
 def scenario_from_args(args: argparse.Namespace):
     from .scenarios import Scenario, parse_param
 
-    params = dict(parse_param(p) for p in args.param or [])
+    params = dict(getattr(args, "file_params", None) or {})
+    params.update(parse_param(p) for p in args.param or [])
     return Scenario(controller=args.controller, trajectory=args.trajectory,
                     max_acceleration=args.max_acceleration, size=args.size,
                     noise_variance=args.noise_variance, seed=args.seed, load_mass=args.load_mass,
@@ -68,6 +69,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
         return 1
     print(f"wrote {args.out} ({len(result.data)} rows, {result.exchange} exchange, order "
           f"{' -> '.join(result.order)})")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from orchestration import SystemSpec
+
+    from .runner import RunFailed, run_system
+
+    spec = SystemSpec.load(args.system)
+    try:
+        result = run_system(spec, args.stop_time, args.step_size, args.exchange, args.out,
+                            progress=_progress_bar("simulate"), fmu_dir=args.fmus)
+    except RunFailed as err:
+        print(f"orthoglide simulate: simulation failed: {err}", file=sys.stderr)
+        return 1
+    print(f"wrote {args.out} ({len(result.data)} rows, order {' -> '.join(result.order)})")
     return 0
 
 
@@ -135,9 +152,23 @@ def _add_run_parser(sub) -> None:
                    "paper-style parameter and leg-length errors)")
     p.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
                    help="start value of any FMU parameter (components: trajectory, controller, plant)")
+    p.add_argument("--scenario", metavar="FILE.json", help="scenario file: a JSON object with any of the "
+                   "keys controller, trajectory, max_acceleration, size, noise_variance, seed, load_mass, "
+                   "load_time, uncertainty, stop_time, exchange, params; options given here override it")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
     p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("simulate", help="co-simulate a system description (JSON: components with FMU "
+                       "paths and parameters, connections 'a.x -> b.y') with the FMPy master")
+    p.add_argument("system", help="system description (JSON)")
+    p.add_argument("--stop-time", type=_finite("s", 0.0, strict=True), required=True, help="end time [s]")
+    p.add_argument("--step-size", type=_finite("s", 0.0, strict=True), default=2.5e-3,
+                   help="communication step [s] (default: 2.5e-3, the controllers' sample time)")
+    p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered", help="data exchange")
+    p.add_argument("--fmus", default="fmus", help="folder with manifest.json for the side-car (default: fmus)")
+    p.add_argument("--out", required=True, help="result CSV")
+    p.set_defaults(func=_cmd_simulate)
 
 
 def _add_compare_parser(sub) -> None:
@@ -169,6 +200,7 @@ def _add_campaign_parser(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="orthoglide", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
+    parser.commands = sub  # _parse sets the run defaults from a scenario file
 
     p = sub.add_parser("build", help="build the FMUs into a folder (default fmus/)")
     p.add_argument("--out", default="fmus", help="destination folder (default: fmus)")
@@ -191,9 +223,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
+    """Parse, with the values of ``run --scenario FILE`` as defaults that options override."""
+    args = parser.parse_args(argv)
+    if getattr(args, "scenario", None):
+        from .scenario_file import load_scenario_file
+
+        parser.commands.choices["run"].set_defaults(**load_scenario_file(args.scenario))
+        args = parser.parse_args(argv)
+    return args
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = _parse(parser, argv)
+    except ValueError as err:
+        print(f"orthoglide: error: {err}", file=sys.stderr)
+        return 2
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

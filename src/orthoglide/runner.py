@@ -11,14 +11,19 @@ from pathlib import Path
 from typing import Callable
 
 from orchestration import Master, SimulationResult
+from orchestration.results import ensure_writable_folder
 
 from .scenarios import SAMPLE_TIME, Scenario, build_system
 
-__all__ = ["run_scenario", "RunFailed", "provenance"]
+__all__ = ["run_scenario", "run_system", "RunFailed", "RunRejected", "provenance"]
 
 
 class RunFailed(RuntimeError):
     """The co-simulation stopped on an FMU error; the partial result was written."""
+
+
+class RunRejected(ValueError):
+    """An FMU refused the configuration (at initialisation or at the first step): a usage error."""
 
 
 def _file_hash(path: Path) -> str:
@@ -49,13 +54,35 @@ def run_scenario(scenario: Scenario, out: str | Path | None = None,
         After writing the partial result, if an FMU reported an error.
     """
     spec, stop = build_system(scenario)
-    result = Master(spec, SAMPLE_TIME, scenario.exchange).run(stop, progress=progress)
+    sidecar = {"scenario": {k: (dict(v) if k == "params" else v) for k, v in asdict(scenario).items()},
+               "seed": scenario.seed}
+    return run_system(spec, stop, SAMPLE_TIME, scenario.exchange, out, progress, sidecar,
+                      fmu_dir=scenario.fmu_dir)
+
+
+def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", out: str | Path | None = None,
+               progress: Callable[[int, int], None] | None = None, sidecar: dict | None = None,
+               fmu_dir: str = "fmus") -> SimulationResult:
+    """Simulate a :class:`~orchestration.SystemSpec`; write ``out`` (and ``out.json``) also on failure.
+
+    Raises
+    ------
+    RunRejected
+        An FMU refused its parameters at initialisation or the first step (nothing simulated).
+    RunFailed
+        An FMU failed later; the partial result was written.
+    """
     if out is not None:
-        sidecar = {"scenario": {k: (dict(v) if k == "params" else v) for k, v in asdict(scenario).items()},
-                   "system": spec.to_dict(), "stop_time_s": stop, "seed": scenario.seed,
-                   **provenance(spec, scenario.fmu_dir)}
-        result.write(out, sidecar)
+        ensure_writable_folder(Path(out).parent)
+    result = Master(spec, step_size, exchange).run(stop, progress=progress)
+    if out is not None:
+        meta = {"system": spec.to_dict(), "stop_time_s": stop, **provenance(spec, fmu_dir), **(sidecar or {})}
+        result.write(out, meta)
     if not result.ok:
+        if isinstance(result.error, KeyboardInterrupt):
+            raise result.error
+        if len(result.data) <= 1:
+            raise RunRejected(str(result.error))
         where = f"; partial result ({len(result.data)} rows) in {out}" if out is not None else ""
         raise RunFailed(f"{result.error}{where}")
     return result

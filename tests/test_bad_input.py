@@ -1,0 +1,125 @@
+"""Bad input at every entry point: one table of cases, each with the message it must give.
+
+Entry points: command-line options, FMU parameters (through the CLI's --param and directly), scenario
+and system JSON files, CSVs given to compare, output folders. A usage error exits with code 2 and a
+one-line message naming the value (no traceback).
+"""
+
+import json
+import shutil
+
+import pandas as pd
+import pytest
+
+from orthoglide.cli import main
+from orthoglide_control.designs import design
+
+
+@pytest.fixture(scope="module")
+def files(fmu_dir, tmp_path_factory):
+    d = tmp_path_factory.mktemp("bad")
+    good = design("ctc").to_dict()
+    (d / "unstable.json").write_text(json.dumps(dict(good, R=[-x for x in good["R"]], T=[-x for x in good["T"]])))
+    (d / "misshaped.json").write_text(json.dumps(dict(good, R=[])))
+    (d / "not_an_fmu.fmu").write_text("plain text")
+    (d / "scenario_bad_key.json").write_text(json.dumps({"acceleration": 3}))
+    (d / "scenario_bad_type.json").write_text(json.dumps({"max_acceleration": "fast"}))
+    (d / "scenario_not_json.json").write_text("{controller: ctc")
+    (d / "a_file").write_text("")
+    system = {"components": [{"name": "plant", "path": str(fmu_dir / "OrthoglidePlant.fmu")},
+                             {"name": "controller", "path": str(fmu_dir / "CtcController.fmu")}],
+              "connections": ["plant.qd_meas_1 -> controller.q_meas_1"]}
+    (d / "system_units.json").write_text(json.dumps(system))
+    (d / "system_broken.json").write_text(json.dumps({"components": []}))
+    assert main(["run", "--stop-time", "0.05", "--fmus", str(fmu_dir), "--out", str(d / "ref.csv")]) == 0
+    df = pd.read_csv(d / "ref.csv")
+    df.drop(columns=["plant.q_1"]).to_csv(d / "missing_column.csv", index=False)
+    df.assign(**{"plant.q_2": "x"}).to_csv(d / "malformed_column.csv", index=False)
+    return d
+
+
+RUN = ["run", "--stop-time", "0.05"]
+
+# (id, command line with {d} = the files folder, expected exit code, expected message)
+CASES = [
+    ("sample time zero", RUN + ["--param", "controller.sample_time=0"], 2,
+     "sample_time = 0.0 s is outside the allowed range [1e-05, 1.0] s"),
+    ("sample time NaN", RUN + ["--param", "controller.sample_time=nan"], 2,
+     "sample_time = nan s must be a finite number"),
+    ("trajectory sample time negative", RUN + ["--param", "trajectory.sample_time=-0.001"], 2,
+     "sample_time = -0.001 s is outside the allowed range"),
+    ("step size differs from the sample time",
+     ["simulate", "{d}/system_step.json", "--stop-time", "0.01", "--step-size", "0.001", "--out", "{d}/o.csv"], 2,
+     "communication step 0.001 s differs from sample_time = 0.0025 s"),
+    ("negative mass", RUN + ["--param", "plant.platform_mass=-1"], 2,
+     "platform_mass = -1.0 kg is outside the allowed range [0.0, 100.0] kg"),
+    ("negative mass of the nominal model", RUN + ["--param", "controller.leg_mass=-0.5"], 2,
+     "leg_mass = -0.5 kg is outside the allowed range"),
+    ("negative noise variance", ["run", "--noise-variance=-1e-9"], 2, "-1e-09 must be >= 0.0 (m²)"),
+    ("negative variance as FMU parameter", RUN + ["--param", "plant.velocity_noise_variance=-1"], 2,
+     "velocity_noise_variance = -1.0 m2/s2 is outside the allowed range"),
+    ("unknown controller", RUN + ["--controller", "pid"], 2,
+     "controller = 'pid' is neither one of ctc, gpc, rgpc nor an existing FMU file"),
+    ("unknown trajectory", ["run", "--trajectory", "square"], 2, "invalid choice: 'square'"),
+    ("unknown trajectory in a scenario file", ["run", "--scenario", "{d}/scenario_traj.json"], 2,
+     "scenario key 'trajectory' = 'spiral'; allowed: triangle, circle, hold"),
+    ("a path that is not an FMU", RUN + ["--controller", "{d}/not_an_fmu.fmu"], 2, "is not a valid FMU"),
+    ("an FMU without the standard I/O", RUN + ["--controller", "{fmus}/TrajectoryGenerator.fmu"], 2,
+     "lacks the standard controller I/O: missing inputs ['q_ref_preview_1'"),
+    ("mismatched units in a connection",
+     ["simulate", "{d}/system_units.json", "--stop-time", "0.01", "--out", "{d}/o.csv"], 2,
+     "unit 'm/s' -> 'm' do not agree"),
+    ("malformed system file", ["simulate", "{d}/system_broken.json", "--stop-time", "0.01", "--out", "{d}/o.csv"],
+     2, "system description lacks 'connections'"),
+    ("trajectory outside the workspace", RUN + ["--size", "0.19"], 2, "outside the workspace cube"),
+    ("acceleration beyond the force limit", RUN + ["--max-acceleration", "90"], 2,
+     "beyond force_limit = 400 N"),
+    ("an unstable RST set", RUN + ["--controller", "ctc", "--param", "controller.rst_file={d}/unstable.json"], 2,
+     "is unstable (largest pole |z| = "),
+    ("a mis-shaped RST set", RUN + ["--controller", "ctc", "--param", "controller.rst_file={d}/misshaped.json"],
+     2, "R must have at least one coefficient"),
+    ("preview too short for the design", RUN + ["--param", "controller.preview_steps=3"], 2,
+     "preview_steps = 3 is too small for this design"),
+    ("unknown scenario key", ["run", "--scenario", "{d}/scenario_bad_key.json", "--out", "{d}/o.csv"], 2,
+     "unknown key(s) ['acceleration']"),
+    ("wrong type in a scenario file", ["run", "--scenario", "{d}/scenario_bad_type.json", "--out", "{d}/o.csv"],
+     2, "scenario key 'max_acceleration' = 'fast' must be a finite number"),
+    ("scenario file not JSON", ["run", "--scenario", "{d}/scenario_not_json.json", "--out", "{d}/o.csv"], 2,
+     "is not valid JSON"),
+    ("missing column in a CSV to compare", ["compare", "{d}/missing_column.csv", "{d}/ref.csv"], 2,
+     "lacks column(s) ['plant.q_1']"),
+    ("malformed column in a CSV to compare", ["compare", "{d}/malformed_column.csv", "{d}/ref.csv"], 2,
+     "non-numeric column(s) ['plant.q_2']"),
+    ("CSV to compare missing", ["compare", "{d}/nowhere.csv", "{d}/ref.csv"], 2, "nowhere.csv: no such file"),
+    ("output folder not writable (run)", RUN + ["--out", "{d}/a_file/result.csv"], 2,
+     "a_file is not writable: a file is in the way"),
+    ("output folder not writable (campaign)", ["campaign", "paper", "--out", "{d}/a_file/paper"], 2,
+     "is not writable: a file is in the way"),
+    ("campaign jobs zero", ["campaign", "paper", "--jobs", "0", "--out", "{d}/c0"], 2, "jobs = 0 must be"),
+]
+
+
+@pytest.fixture(scope="module")
+def prepared(files, fmu_dir):
+    (files / "scenario_traj.json").write_text(json.dumps({"trajectory": "spiral"}))
+    system = {"components": [{"name": "controller", "path": str(fmu_dir / "CtcController.fmu")}],
+              "connections": []}
+    (files / "system_step.json").write_text(json.dumps(system))
+    return files
+
+
+@pytest.mark.parametrize("argv, code, message", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_is_rejected_with_a_clear_message(prepared, fmu_dir, capsys, argv, code, message):
+    argv = [a.format(d=prepared, fmus=fmu_dir) for a in argv]
+    if argv[0] in ("run", "campaign") and "--fmus" not in argv:
+        argv += ["--fmus", str(fmu_dir)]
+    if argv[0] == "run" and "--out" not in argv:
+        argv += ["--out", str(prepared / "o.csv")]
+    try:
+        result = main(argv)
+    except SystemExit as exit_info:  # argparse's own usage errors
+        result = exit_info.code
+    err = capsys.readouterr().err
+    assert result == code, err
+    assert message in err
+    assert "Traceback" not in err
