@@ -1,0 +1,198 @@
+"""Monte Carlo campaign (orthoglide.montecarlo): seeded draws, a real 2-worker Dask LocalCluster end to
+end, a failing sample reported with its parameters, --resume, and the command-line checks."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from orthoglide import montecarlo as mc
+from orthoglide.montecarlo import (METRICS, PARAMETER_RANGES, MonteCarloConfig, MonteCarloError, draw_sample,
+                                   run_montecarlo)
+
+
+# -- draws -------------------------------------------------------------------------------------------
+def test_draws_are_reproducible_within_ranges_and_independent_of_n():
+    first = [draw_sample(7, i) for i in range(5)]
+    assert first == [draw_sample(7, i) for i in range(5)]
+    for sample in first:
+        assert list(sample.parameters) == list(PARAMETER_RANGES)
+        for name, (low, high) in PARAMETER_RANGES.items():
+            assert low <= sample.parameters[name] <= high
+        assert 0 <= sample.noise_seed <= 2**31 - 1
+    # sample i is the i-th child of SeedSequence(seed): the same whatever N
+    small, large = MonteCarloConfig(samples=3), MonteCarloConfig(samples=50)
+    assert [small.sample(i) for i in range(3)] == [large.sample(i) for i in range(3)]
+    child = np.random.SeedSequence(7).spawn(5)[3]
+    expected = np.random.default_rng(child).uniform(*PARAMETER_RANGES["platform_mass_error"])
+    assert first[3].parameters["platform_mass_error"] == expected
+    # different samples and different seeds differ
+    assert first[0].parameters != first[1].parameters
+    assert draw_sample(8, 0).parameters != first[0].parameters
+    # overrides replace drawn values of one sample only
+    cfg = MonteCarloConfig(samples=3, overrides={1: {"platform_mass_error": -2.0}})
+    assert cfg.sample(1).parameters["platform_mass_error"] == -2.0
+    assert cfg.sample(1).noise_seed == draw_sample(0, 1).noise_seed
+    assert cfg.sample(0) == draw_sample(0, 0)
+
+
+def test_quantiles_keep_unsettled_runs():
+    assert mc._quantile(np.array([1.0, 2.0, 3.0]), 0.5) == 2.0
+    assert mc._quantile(np.array([0.1, math.inf, math.inf]), 0.95) == math.inf
+    assert mc._quantile(np.array([0.1, 0.2, math.inf]), 0.5) == 0.2
+    assert math.isnan(mc._quantile(np.array([]), 0.5))
+
+
+# -- a real cluster ----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def cluster():
+    from distributed import LocalCluster
+
+    cluster = LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None)
+    try:
+        yield cluster
+    finally:
+        cluster.close()
+
+
+def _mtimes(folder):
+    return {p.name: p.stat().st_mtime_ns for p in sorted(folder.glob("*.csv"))}
+
+
+def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp_path):
+    out = tmp_path / "mc"
+    # sample 1 gets a plant parameter outside the FMU's range [-0.9, 1]: its runs fail at initialisation
+    cfg = MonteCarloConfig(samples=3, controllers=("gpc", "rgpc"), fmu_dir=str(fmu_dir), seed=11,
+                           overrides={1: {"platform_mass_error": -2.0}})
+    result = run_montecarlo(cfg, out, scheduler=cluster.scheduler_address, progress=False)
+    assert (result.executed, result.skipped, result.workers) == (6, 0, 2)
+    assert result.runs == 4 * 3 + 2 * 1  # 3 runs per finished task, the failing ones stop at the first
+    assert result.runs_per_second > 0
+
+    samples = pd.read_csv(out / "samples.csv")
+    assert list(samples.columns) == ["sample", "controller", *PARAMETER_RANGES, "noise_seed", *METRICS]
+    assert list(zip(samples["sample"], samples["controller"])) == [(0, "gpc"), (0, "rgpc"), (2, "gpc"),
+                                                                    (2, "rgpc")]
+    for _, row in samples.iterrows():  # the drawn parameters, as drawn
+        drawn = draw_sample(11, int(row["sample"]))
+        for name, value in drawn.parameters.items():
+            assert row[name] == pytest.approx(value, rel=1e-9, abs=1e-15)
+        assert row["noise_seed"] == drawn.noise_seed
+    assert np.isfinite(samples[list(METRICS)].to_numpy()).all()
+    assert (samples[list(METRICS[:5])] > 0).all().all()
+    assert samples["rmse_m"].max() < 1e-3  # sub-millimetre tracking on every drawn plant
+
+    failures = pd.read_csv(out / "failures.csv")
+    assert list(zip(failures["sample"], failures["controller"])) == [(1, "gpc"), (1, "rgpc")]
+    assert (failures["platform_mass_error"] == -2.0).all()
+    assert failures["carriage_mass_error"].iloc[0] == pytest.approx(draw_sample(11, 1).parameters[
+        "carriage_mass_error"], rel=1e-9)
+    assert failures["error"].str.contains("platform_mass_error").all()
+
+    summary = pd.read_csv(out / "summary.csv")
+    assert len(summary) == 2 * len(METRICS)
+    assert (summary["n"] == 2).all()
+    assert (summary["p05"] <= summary["median"]).all() and (summary["median"] <= summary["p95"]).all()
+    claims = pd.read_csv(out / "claims.csv")
+    assert list(claims["sample"]) == [0, 2]
+    assert claims["rgpc_keeps_accuracy"].notna().all()
+    assert claims["gpc_better_than_ctc"].isna().all()  # CTC not run: not measured
+    text = (out / "SUMMARY.md").read_text()
+    assert "How often the paper's claims hold" in text and "outside the allowed range" in text
+    assert (out / "boxplots.png").stat().st_size > 10_000
+
+    # every worker wrote the FMUs once into its own local directory and loaded them from there
+    from distributed import Client
+
+    with Client(cluster) as client:
+        folders = client.run(lambda: dict(mc._WORKER_FMU_DIRS))
+    assert len(folders) == 2 and all(len(f) == 1 for f in folders.values())
+
+    # an interrupted campaign: one finished task lost, the tables gone; --resume computes only the
+    # missing task (and retries the failed ones), the finished files are not touched
+    before = samples.copy()
+    (out / "samples" / "s000002_rgpc.csv").unlink()
+    (out / "samples.csv").unlink()
+    kept = _mtimes(out / "samples")
+    again = run_montecarlo(cfg, out, scheduler=cluster.scheduler_address, resume=True, progress=False)
+    assert (again.executed, again.skipped) == (3, 3)
+    assert again.runs == 3 + 2
+    assert {k: v for k, v in _mtimes(out / "samples").items() if k in kept} == kept
+    pd.testing.assert_frame_equal(pd.read_csv(out / "samples.csv"), before)  # same seed, same numbers
+
+    # resuming with other settings is refused, naming what changed
+    with pytest.raises(MonteCarloError, match="seed"):
+        run_montecarlo(dataclasses.replace(cfg, seed=12), out, resume=True, progress=False)
+
+
+def _campaign_parser() -> argparse.ArgumentParser:
+    """The campaign parser of cli.py (kind, --out, --fmus) with the Monte Carlo options."""
+    parser = argparse.ArgumentParser(prog="orthoglide campaign")
+    parser.add_argument("kind", choices=("paper", "montecarlo"))
+    parser.add_argument("--out", default="results/paper")
+    parser.add_argument("--fmus", default="fmus")
+    mc.add_montecarlo_arguments(parser)
+    return parser
+
+
+def test_command_line_on_an_existing_scheduler(cluster, fmu_dir, tmp_path, capsys):
+    args = _campaign_parser().parse_args(
+        ["montecarlo", "--samples", "1", "--controllers", "ctc", "--trajectory", "circle",
+         "--max-acceleration", "5", "--scheduler", cluster.scheduler_address, "--fmus", str(fmu_dir),
+         "--out", str(tmp_path / "cli")])
+    assert mc.run_montecarlo_from_args(args) == 0
+    assert "runs/s" in capsys.readouterr().out
+    samples = pd.read_csv(tmp_path / "cli" / "samples.csv")
+    assert list(samples["controller"]) == ["ctc"] and samples["rmse_m"].iloc[0] > 0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--samples", "0"], "--samples = 0 must be an integer >= 1"),
+    (["--samples", "two"], "--samples = 'two' is not an integer"),
+    (["--samples", "2", "--controllers", "pid"], "invalid choice: 'pid'"),
+    (["--samples", "2", "--workers", "0"], "--workers = 0 must be an integer >= 1"),
+    (["--samples", "2", "--max-acceleration", "nan"], "--max-acceleration = 'nan' must be a finite number > 0"),
+])
+def test_command_line_rejects_bad_options(argv, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        _campaign_parser().parse_args(["montecarlo", *argv])
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("extra, message", [
+    ([], "needs --samples"),
+    (["--samples", "1", "--scheduler", "localhost:8786"], "--scheduler = 'localhost:8786' must read tcp://HOST:PORT"),
+    (["--samples", "1", "--scheduler", "tcp://127.0.0.1:99999"], "'tcp://127.0.0.1:99999'"),
+    (["--samples", "1", "--out", "{file}/sub"], "is not a writable folder"),
+    (["--samples", "1", "--fmus", "{tmp}/nofmus"], "run `orthoglide build`"),
+])
+def test_command_line_usage_errors_exit_2(extra, message, fmu_dir, tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    extra = [e.format(file=blocker, tmp=tmp_path) for e in extra]
+    if "--fmus" not in extra:
+        extra += ["--fmus", str(fmu_dir)]
+    if "--out" not in extra:
+        extra += ["--out", str(tmp_path / "out")]
+    args = _campaign_parser().parse_args(["montecarlo", *extra])
+    assert mc.run_montecarlo_from_args(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_unreachable_scheduler_is_a_usage_error(fmu_dir, tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a free port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    cfg = MonteCarloConfig(samples=1, controllers=("ctc",), fmu_dir=str(fmu_dir))
+    with pytest.raises(MonteCarloError, match=f"tcp://127.0.0.1:{port}.*cannot connect"):
+        run_montecarlo(cfg, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}", progress=False,
+                       connect_timeout=2.0)
