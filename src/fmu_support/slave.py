@@ -111,6 +111,42 @@ class DescribedSlave(Fmi2Slave):
                                     f"{current_time + step_size:.6g} s: internal error {err!r}")
         return True
 
+    # Variable access from the host. pythonfmu raises on a value reference of the wrong type or on
+    # setting a variable without setter (an output, a constant); a raise would crash the host (see
+    # above), so the access is refused with a logged error instead.
+    def _guarded(self, call: str, function, vrs, *values):
+        try:
+            return function(vrs, *values)
+        except Exception as err:
+            names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
+            self.log(f"{self.__class__.__name__} '{self.instance_name}': {call} of {names} refused: "
+                     f"{err or type(err).__name__}", Fmi2Status.error)
+            return None
+
+    def set_real(self, vrs, values):
+        self._guarded("fmi2SetReal", super().set_real, vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._guarded("fmi2SetInteger", super().set_integer, vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._guarded("fmi2SetBoolean", super().set_boolean, vrs, values)
+
+    def set_string(self, vrs, values):
+        self._guarded("fmi2SetString", super().set_string, vrs, values)
+
+    def get_real(self, vrs):
+        return self._guarded("fmi2GetReal", super().get_real, vrs) or [math.nan] * len(vrs)
+
+    def get_integer(self, vrs):
+        return self._guarded("fmi2GetInteger", super().get_integer, vrs) or [0] * len(vrs)
+
+    def get_boolean(self, vrs):
+        return self._guarded("fmi2GetBoolean", super().get_boolean, vrs) or [False] * len(vrs)
+
+    def get_string(self, vrs):
+        return self._guarded("fmi2GetString", super().get_string, vrs) or [""] * len(vrs)
+
     # -- helpers -------------------------------------------------------------------------------
     @property
     def failure(self) -> Optional[str]:

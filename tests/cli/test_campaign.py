@@ -78,3 +78,20 @@ def test_claims_that_fail_are_reported_as_failing():
 def test_markdown_table_escapes_pipes():
     text = markdown_table(pd.DataFrame({"setting": ["|u|<=3"], "x": [1.23456]}), {"x": ".3g"})
     assert "\\|u\\|<=3" in text and "1.23" in text
+
+
+def test_runs_are_byte_identical_across_job_counts(fmu_dir, tmp_path, campaign):
+    """Same inputs and seed: the same bytes, whether run on 1 or 2 processes (or in the campaign)."""
+    from orthoglide.campaign import paper_jobs, run_jobs
+
+    out, _ = campaign
+    jobs, _ = paper_jobs(str(fmu_dir), tmp_path / "designs", quick=True)
+    subset = [j for j in jobs if j.key.startswith(("triangle_gpc_a5", "circle_rgpc_a1", "load_ctc"))]
+    assert len(subset) == 6
+    for workers in (1, 2):
+        status = run_jobs(subset, tmp_path / f"runs{workers}", workers)
+        assert all(error is None for error in status.values()), status
+    for job in subset:
+        one = (tmp_path / "runs1" / f"{job.key}.csv").read_bytes()
+        assert one == (tmp_path / "runs2" / f"{job.key}.csv").read_bytes(), job.key
+        assert one == (out / "runs" / f"{job.key}.csv").read_bytes(), job.key

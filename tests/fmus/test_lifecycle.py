@@ -1,0 +1,106 @@
+"""FMU lifecycle matrix: many instances per process, re-instantiation, reset, errors, mixed builds."""
+
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from orchestration import FmuComponent, FmuError
+
+FMUS = ("OrthoglidePlant", "CtcController", "GpcController", "RgpcController", "TrajectoryGenerator")
+TE = 2.5e-3
+L = 0.31058
+HOLD = {"force_2": 131.454}  # gravity compensation of the nominal plant at the isotropic point
+CONTROLLER_INPUTS = {**{f"q_ref_preview_{i}": L + 1e-4 for i in (1, 2, 3)},
+                     **{f"q_meas_{i}": L for i in (1, 2, 3)}}
+
+
+def _run(comp: FmuComponent, steps: int = 20, parameters=None, initialize=True) -> np.ndarray:
+    if initialize:
+        comp.set_parameters(parameters or {})
+        comp.initialize(0.0)
+    outputs = [v for v in comp.names_with("output") if comp.variable(v).type == "Real"]
+    out_vr = comp.value_references(outputs)
+    inputs = {n: v for n, v in {**HOLD, **CONTROLLER_INPUTS}.items() if n in comp.names_with("input")}
+    rows = []
+    for k in range(steps):
+        for name, value in inputs.items():
+            comp.set_value(name, value)
+        rows.append(comp.get_real(out_vr))
+        comp.do_step(k * TE, TE)
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_several_instances_in_one_process(fmu_dir, name):
+    comps = [FmuComponent(f"{name.lower()}{i}", fmu_dir / f"{name}.fmu") for i in range(3)]
+    try:
+        for c in comps:
+            c.instantiate()
+        runs = [_run(c, parameters={"seed": 7} if name == "OrthoglidePlant" else {}) for c in comps]
+    finally:
+        for c in comps:
+            c.close()
+    assert all(np.array_equal(runs[0], r) for r in runs[1:])
+    assert np.isfinite(runs[0]).all()
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_instantiate_free_instantiate(fmu_dir, name):
+    results = []
+    for _ in range(4):
+        with FmuComponent("again", fmu_dir / f"{name}.fmu") as comp:
+            comp.instantiate()
+            results.append(_run(comp, steps=5))
+    assert all(np.array_equal(results[0], r) for r in results[1:])
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_reset_and_rerun_gives_the_same_result(fmu_dir, name):
+    parameters = {"seed": 3} if name == "OrthoglidePlant" else {}
+    with FmuComponent("reset", fmu_dir / f"{name}.fmu") as comp:
+        comp.instantiate()
+        first = _run(comp, parameters=parameters)
+        comp.reset()  # pythonfmu re-creates the model: parameters are set again
+        second = _run(comp, parameters=parameters)
+    assert np.array_equal(first, second)
+
+
+def test_terminate_and_free_after_an_error_then_start_again(fmu_dir):
+    with FmuComponent("falling", fmu_dir / "OrthoglidePlant.fmu") as comp:
+        comp.instantiate()
+        comp.initialize(0.0)
+        with pytest.raises(FmuError, match="left the workspace"):
+            for k in range(400):
+                comp.do_step(k * TE, TE)
+    with FmuComponent("fresh", fmu_dir / "OrthoglidePlant.fmu") as comp:
+        comp.instantiate()
+        assert np.isfinite(_run(comp, parameters={"position_noise_variance": 0.0})).all()
+
+
+def test_fmus_of_another_build_are_refused(fmu_dir, tmp_path):
+    """An FMU whose recorded source hash differs from the packages already loaded in the process."""
+    source = fmu_dir / "CtcController.fmu"
+    other = tmp_path / "CtcController.fmu"
+    with zipfile.ZipFile(source) as zin, zipfile.ZipFile(other, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "resources/orthoglide_build.json":
+                data = json.dumps({"source_hash": "0" * 64}).encode()
+            zout.writestr(item, data)
+    with FmuComponent("ours", source) as ours, FmuComponent("theirs", other) as theirs:
+        ours.instantiate()
+        ours.initialize(0.0)
+        theirs.instantiate()
+        with pytest.raises(FmuError, match=r"mixed builds: this FMU was built from sources 000000000000"):
+            theirs.initialize(0.0)
+
+
+def test_setting_an_output_is_refused_without_crashing_the_host(fmu_dir):
+    with FmuComponent("controller", fmu_dir / "CtcController.fmu") as comp:
+        comp.instantiate()
+        comp.initialize(0.0)
+        comp.set_value("force_2", 1.0)  # illegal for an output: logged, ignored
+        assert any("fmi2SetReal of ['force_2'] refused" in m for m in comp.log)
+        assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
