@@ -55,6 +55,7 @@ __all__ = [
     "METRICS",
     "MonteCarloConfig",
     "MonteCarloError",
+    "ClusterError",
     "MonteCarloOutcome",
     "Sample",
     "draw_sample",
@@ -92,6 +93,10 @@ _SCHEDULER = re.compile(r"^(?P<scheme>tcp|tls)://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-
 
 class MonteCarloError(ValueError):
     """A campaign setting is invalid (the message names the setting, its value and what is allowed)."""
+
+
+class ClusterError(RuntimeError):
+    """The Dask cluster could not be started."""
 
 
 # -- draws -----------------------------------------------------------------------------------------
@@ -429,7 +434,12 @@ def _open_client(scheduler: str | None, workers: int | None, connect_timeout: fl
                                   f"({type(err).__name__}: {err})") from None
         return client, None, len(client.scheduler_info().get("workers", {}))
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    try:
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    except Exception as err:
+        raise ClusterError(f"could not start a LocalCluster of {n} worker process(es): {type(err).__name__}: "
+                           f"{err} (a script that starts a campaign needs `if __name__ == \"__main__\":`, "
+                           "the worker processes import it)") from err
     try:
         client = Client(cluster)
     except BaseException:
@@ -812,6 +822,9 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
     except MonteCarloError as err:
         print(f"orthoglide campaign: error: {err}", file=sys.stderr)
         return 2
+    except ClusterError as err:
+        print(f"orthoglide campaign: error: {err}", file=sys.stderr)
+        return 1
     done = len(result.samples)
     print(f"{done} finished, {len(result.failures)} failed, {result.skipped} resumed of "
           f"{config.samples * len(config.controllers)} tasks; {result.runs} runs on {result.workers} worker(s) "
