@@ -19,8 +19,9 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
-from ctypes import c_void_p, cdll
+from ctypes import c_double, c_uint, c_void_p, cdll
 from ctypes.util import find_library
+from typing import Callable
 
 __all__ = ["FmuComponent", "FmuError", "STATUS_LABELS"]
 
@@ -177,6 +178,53 @@ class FmuComponent:
     def do_step(self, time: float, step_size: float) -> None:
         self.time = time
         self._call("fmi2DoStep", self._slave.doStep, time, step_size)
+
+    # -- hot path: preallocated buffers and the raw FMI functions (after instantiate) -------------
+    def _raw(self, name: str):
+        if not self._instantiated:
+            raise FmuError(self.name, name, self.time, "the FMU is not instantiated")
+        return self._slave._functions[name], self._slave.component
+
+    def _status(self, call: str, status: int) -> None:
+        label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else str(status)
+        raise FmuError(self.name, call, self.time, f"{call} returned {label}", self.log)
+
+    def real_reader(self, vrs: Sequence[int]) -> Callable[[], list[float]]:
+        """A function returning the Real values of ``vrs`` (one fmi2GetReal call, reused buffers)."""
+        function, component = self._raw("fmi2GetReal")
+        n = len(vrs)
+        refs, values = (c_uint * n)(*vrs), (c_double * n)()
+
+        def read() -> list[float]:
+            status = function(component, refs, n, values)
+            if status > 1:
+                self._status("fmi2GetReal", status)
+            return values[:]
+        return read
+
+    def real_writer(self, vrs: Sequence[int]) -> Callable[[Sequence[float]], None]:
+        """A function setting the Real values of ``vrs`` (one fmi2SetReal call, reused buffers)."""
+        function, component = self._raw("fmi2SetReal")
+        n = len(vrs)
+        refs, values = (c_uint * n)(*vrs), (c_double * n)()
+
+        def write(new: Sequence[float]) -> None:
+            values[:] = new
+            status = function(component, refs, n, values)
+            if status > 1:
+                self._status("fmi2SetReal", status)
+        return write
+
+    def stepper(self) -> Callable[[float, float], None]:
+        """A function doing one fmi2DoStep(t, h) (time kept for error messages)."""
+        function, component = self._raw("fmi2DoStep")
+
+        def step(time: float, step_size: float) -> None:
+            self.time = time
+            status = function(component, time, step_size, 1)
+            if status > 1:
+                self._status("fmi2DoStep", status)
+        return step
 
     def reset(self) -> None:
         self._call("fmi2Reset", self._slave.reset)

@@ -224,51 +224,53 @@ class Master:
     def _loop(self, ports, width, recorder, t0, steps, progress) -> None:
         h = self.step_size
         cache = [0.0] * width
-        exchange = self._exchange_ordered if self.exchange == "ordered" else self._exchange_jacobi
+        plan = self._plan(ports, cache)
+        steppers = [p.component.stepper() for p in ports]
         report_every = max(1, steps // 100)
         for k in range(steps + 1):
             t = t0 + k * h
             for port in ports:
                 port.component.time = t
-            exchange(ports, cache)
+            for action in plan:
+                action()
             recorder.record(t, cache)
             if k == steps:
                 break
-            for port in ports:
-                port.component.do_step(t, h)
+            for step in steppers:
+                step(t, h)
             if progress is not None and (k + 1) % report_every == 0:
                 progress(k + 1, steps)
         if progress is not None:
             progress(steps, steps)
 
-    @staticmethod
-    def _exchange_ordered(ports, cache) -> None:
-        for p in ports:
-            if p.state_vrs:
-                for slot, value in zip(p.state_slots, p.component.get_real(p.state_vrs)):
-                    cache[slot] = value
-        for p in ports:
-            if p.input_vrs:
-                p.component.set_real(p.input_vrs, [cache[s] for s in p.input_sources])
-            if p.feedthrough_vrs:
-                for slot, value in zip(p.feedthrough_slots, p.component.get_real(p.feedthrough_vrs)):
-                    cache[slot] = value
-        for p in ports:
-            if p.late_vrs:
-                p.component.set_real(p.late_vrs, [cache[s] for s in p.late_sources])
+    def _plan(self, ports, cache) -> list:
+        """The exchange of one communication point as a list of calls (ordered or Jacobi)."""
+        def reader(comp, vrs, slots):
+            read = comp.real_reader(vrs)
 
-    @staticmethod
-    def _exchange_jacobi(ports, cache) -> None:
-        for p in ports:
-            for vrs, slots in ((p.state_vrs, p.state_slots), (p.feedthrough_vrs, p.feedthrough_slots)):
-                if vrs:
-                    for slot, value in zip(slots, p.component.get_real(vrs)):
-                        cache[slot] = value
-        for p in ports:
-            if p.input_vrs:
-                p.component.set_real(p.input_vrs, [cache[s] for s in p.input_sources])
-            if p.late_vrs:
-                p.component.set_real(p.late_vrs, [cache[s] for s in p.late_sources])
+            def action():
+                for slot, value in zip(slots, read()):
+                    cache[slot] = value
+            return action
+
+        def writer(comp, vrs, sources):
+            write = comp.real_writer(vrs)
+            return lambda: write([cache[s] for s in sources])
+
+        reads_state = [reader(p.component, p.state_vrs, p.state_slots) for p in ports if p.state_vrs]
+        reads_through = {id(p): reader(p.component, p.feedthrough_vrs, p.feedthrough_slots)
+                         for p in ports if p.feedthrough_vrs}
+        writes_early = {id(p): writer(p.component, p.input_vrs, p.input_sources) for p in ports if p.input_vrs}
+        writes_late = [writer(p.component, p.late_vrs, p.late_sources) for p in ports if p.late_vrs]
+        if self.exchange == "jacobi":
+            return (reads_state + list(reads_through.values()) + list(writes_early.values()) + writes_late)
+        plan = list(reads_state)
+        for p in ports:  # topological order: inputs of a feedthrough component, then its outputs
+            if id(p) in writes_early:
+                plan.append(writes_early[id(p)])
+            if id(p) in reads_through:
+                plan.append(reads_through[id(p)])
+        return plan + writes_late
 
 
 def simulate(spec: SystemSpec, stop_time: float, step_size: float, start_time: float = 0.0,

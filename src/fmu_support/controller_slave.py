@@ -86,8 +86,7 @@ class ControllerSlave(DescribedSlave):
         self._ctrl = None
         self._fresh = False
         self._committed: Optional[tuple] = None
-        self._cache_key: Optional[tuple] = None
-        self._cache: tuple = (0.0, 0.0, 0.0)
+        self._cache: Optional[tuple] = None  # forces for the current inputs and state, once computed
         super().__init__(**kwargs)
 
     # -- variables -----------------------------------------------------------------------------
@@ -99,14 +98,16 @@ class ControllerSlave(DescribedSlave):
         def setter(value):
             setattr(self, name, value)
             self._fresh = True
+            self._cache = None
         return setter
 
     def _inputs(self) -> tuple:
         values = tuple(getattr(self, n) for n in CONTROLLER_INPUTS)
-        for name, value in zip(CONTROLLER_INPUTS, values):
-            if not math.isfinite(value):
-                unit = "m/s" if name.startswith("qd") else "m"
-                raise ValueError(f"input {name} = {value!r} {unit} must be finite")
+        if not math.isfinite(sum(values)):  # one test for NaN and infinities on the hot path
+            for name, value in zip(CONTROLLER_INPUTS, values):
+                if not math.isfinite(value):
+                    unit = "m/s" if name.startswith("qd") else "m"
+                    raise ValueError(f"input {name} = {value!r} {unit} must be finite")
         return values
 
     # -- model ---------------------------------------------------------------------------------
@@ -163,15 +164,15 @@ class ControllerSlave(DescribedSlave):
             return (math.nan,) * 3 if self.failure else (0.0, 0.0, 0.0)
         if not self._fresh and self._committed is not None:
             return self._committed
-        inputs = self._inputs()
-        if inputs == self._cache_key:
+        if self._cache is not None:
             return self._cache
+        inputs = self._inputs()
         r, q, qd = inputs[0:3], inputs[3:6], inputs[6:9]
         if not (self._fresh or ctrl.started):
             forces = inverse_dynamics(q, qd, (0.0, 0.0, 0.0), ctrl.model)  # before any sample
         else:
             forces = ctrl.forces(q, qd, r)
-        self._cache_key, self._cache = inputs, forces
+        self._cache = forces
         return forces
 
     def step(self, current_time: float, step_size: float) -> None:
@@ -179,9 +180,10 @@ class ControllerSlave(DescribedSlave):
             raise ValueError(f"communication step {step_size!r} s differs from sample_time = "
                              f"{self.sample_time} s: the RST law runs at a fixed sample time")
         inputs = self._inputs()
-        r, q, qd = inputs[0:3], inputs[3:6], inputs[6:9]
-        self._fresh = True  # the inputs of this sample are the ones to commit
+        r, q = inputs[0:3], inputs[3:6]
+        if not self._fresh:  # no input set since the last step: the cached law is not this sample's
+            self._fresh, self._cache = True, None
         self._committed = self.current_forces()
         self._ctrl.commit(q, r)
         self._fresh = False
-        self._cache_key = None
+        self._cache = None

@@ -104,9 +104,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
+    if args.kind == "montecarlo":
+        from .montecarlo import run_montecarlo_from_args
+
+        return run_montecarlo_from_args(args)
     from .campaign import run_paper_campaign
 
-    report = run_paper_campaign(args.out, jobs=args.jobs, fmu_dir=args.fmus, quick=args.quick)
+    report = run_paper_campaign(args.out or "results/paper", jobs=args.jobs, fmu_dir=args.fmus, quick=args.quick)
     print(f"report: {report}")
     return 0
 
@@ -187,13 +191,17 @@ def _add_compare_parser(sub) -> None:
 
 
 def _add_campaign_parser(sub) -> None:
+    from .montecarlo import add_montecarlo_arguments
+
     p = sub.add_parser("campaign", help="run an experiment campaign")
-    p.add_argument("kind", choices=("paper",), help="paper: the experiments of the paper (§5-6)")
-    p.add_argument("--out", default="results/paper", help="output folder (default: results/paper)")
-    p.add_argument("--jobs", type=int, default=2, help="parallel processes (default: 2)")
+    p.add_argument("kind", choices=("paper", "montecarlo"), help="paper: the experiments of the paper (§5-6); "
+                   "montecarlo: every controller over N drawn plants on Dask")
+    p.add_argument("--out", default=None, help="output folder (default: results/paper or results/montecarlo)")
+    p.add_argument("--jobs", type=int, default=2, help="parallel processes of the paper campaign (default: 2)")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
-    p.add_argument("--quick", action="store_true", help="a reduced campaign (2 accelerations, short "
-                   "load run) to check the pipeline")
+    p.add_argument("--quick", action="store_true", help="paper: a reduced campaign (accelerations 1 and 5 "
+                   "only) to check the pipeline")
+    add_montecarlo_arguments(p)
     p.set_defaults(func=_cmd_campaign)
 
 

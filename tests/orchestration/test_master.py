@@ -12,45 +12,10 @@ from fmpy.util import read_csv
 
 import orchestration.master as master_module
 from orchestration import ComponentSpec, Connection, FmuComponent, FmuError, Master, SpecError, SystemSpec
-from orthoglide.scenarios import PAPER_UNCERTAINTY, Scenario, build_system, reference_trajectory
-from orthoglide_control.computed_torque import ComputedTorqueController
-from orthoglide_control.designs import design
-from orthoglide_model import PlantSimulator, RobotParameters, igm, inverse_dynamics
+from orthoglide.direct import direct_loop
+from orthoglide.scenarios import Scenario, build_system
 
 TE = 2.5e-3
-NOMINAL = RobotParameters.nominal()
-
-
-def direct_loop(scenario: Scenario, stop: float, delay: int = 0):
-    """The same closed loop on the plain Python objects, without FMI.
-
-    ``delay`` = 1 reproduces a Jacobi exchange: the plant receives the controller's previous output
-    (at t0 the controller's static compensation at its start inputs).
-    """
-    true = NOMINAL.perturbed(
-        relative={k[:-6]: v for k, v in PAPER_UNCERTAINTY.items() if not k.startswith("leg_length")},
-        absolute={f"leg_length_{i}": PAPER_UNCERTAINTY[f"leg_length_error_{i}"] for i in (1, 2, 3)})
-    traj = reference_trajectory(scenario)
-    plant = PlantSimulator(true, traj.start_point, position_noise_variance=scenario.noise_variance,
-                           seed=scenario.seed)
-    preview = scenario.preview_steps
-    ctrl = ComputedTorqueController(design(scenario.controller, loop_delay_steps=delay), NOMINAL, preview)
-    steps = round(stop / TE)
-    L = NOMINAL.leg_length_1
-    previous = inverse_dynamics((L, L, L), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), NOMINAL)
-    qs, forces = [], []
-    for k in range(steps + 1):
-        r = igm(traj.position((k + preview) * TE), NOMINAL)
-        force = ctrl.forces(plant.q_meas, plant.qd_meas, r)
-        applied = previous if delay else force
-        qs.append(plant.q)
-        forces.append(applied)
-        if k == steps:
-            break
-        ctrl.commit(plant.q_meas, r)
-        plant.step(k * TE, TE, applied)
-        previous = force
-    return np.array(qs), np.array(forces)
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,59 @@
+"""The closed loop of a scenario on the plain Python objects, without FMI.
+
+The same trajectory, controller law and plant as the FMUs of :func:`~orthoglide.scenarios.build_system`,
+stepped in one Python loop: the reference for "the master adds no delay" (tests) and for the cost
+of the FMI layer (benchmark). ``delay = 1`` reproduces a Jacobi exchange.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from orthoglide_control.computed_torque import ComputedTorqueController
+from orthoglide_control.designs import design
+from orthoglide_model import PlantSimulator, RobotParameters, igm, inverse_dynamics
+
+from .scenarios import PAPER_UNCERTAINTY, SAMPLE_TIME, Scenario, reference_trajectory
+
+__all__ = ["true_parameters", "direct_loop"]
+
+
+def true_parameters(scenario: Scenario, nominal: RobotParameters) -> RobotParameters:
+    """The plant's parameters of ``scenario`` (the paper-style errors, if enabled)."""
+    if not scenario.uncertainty:
+        return nominal
+    relative = {k[: -len("_error")]: v for k, v in PAPER_UNCERTAINTY.items() if not k.startswith("leg_length")}
+    absolute = {f"leg_length_{i}": PAPER_UNCERTAINTY[f"leg_length_error_{i}"] for i in (1, 2, 3)}
+    return nominal.perturbed(relative=relative, absolute=absolute)
+
+
+def direct_loop(scenario: Scenario, stop: float, delay: int = 0, rst=None) -> tuple[np.ndarray, np.ndarray]:
+    """Simulate ``scenario`` up to ``stop`` [s]; returns q [m] and the applied forces [N] per sample.
+
+    With ``delay = 1`` the plant receives the controller's previous output (at t0 the controller's
+    static compensation at its start inputs, as an FMU read before any input is set). ``rst``: the
+    outer-loop design (default: the built-in design of the scenario's controller for ``delay``).
+    """
+    nominal = RobotParameters.nominal()
+    traj = reference_trajectory(scenario)
+    plant = PlantSimulator(true_parameters(scenario, nominal), traj.start_point,
+                           position_noise_variance=scenario.noise_variance, seed=scenario.seed)
+    preview = scenario.preview_steps
+    rst = rst if rst is not None else design(scenario.controller, loop_delay_steps=delay)
+    ctrl = ComputedTorqueController(rst, nominal, preview)
+    steps = round(stop / SAMPLE_TIME)
+    L = nominal.leg_length_1
+    previous = inverse_dynamics((L, L, L), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), nominal)
+    qs, forces = [], []
+    for k in range(steps + 1):
+        r = igm(traj.position((k + preview) * SAMPLE_TIME), nominal)
+        force = ctrl.forces(plant.q_meas, plant.qd_meas, r)
+        applied = previous if delay else force
+        qs.append(plant.q)
+        forces.append(applied)
+        if k == steps:
+            break
+        ctrl.commit(plant.q_meas, r)
+        plant.step(k * SAMPLE_TIME, SAMPLE_TIME, applied)
+        previous = force
+    return np.array(qs), np.array(forces)
