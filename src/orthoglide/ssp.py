@@ -33,7 +33,7 @@ from xml.sax.saxutils import quoteattr
 
 from fmpy import read_model_description
 
-from .scenarios import SAMPLE_TIME, Scenario, ScenarioError, build_system
+from .scenarios import SAMPLE_TIME, Scenario, build_system
 
 __all__ = ["HOSTS", "HOST_EXCHANGE", "export_ssp", "read_ssp", "SspSystem", "SspError", "PARAMETER_SET"]
 

@@ -1,0 +1,111 @@
+"""``orthoglide export-ssp`` and ``orthoglide host-run``: the FMUs in third-party hosts.
+
+Wired into :mod:`orthoglide.cli` by :func:`add_export_ssp_parser` and :func:`add_host_run_parser`.
+``export-ssp`` takes exactly the scenario options of ``run`` (copied from its parser, so they can
+never drift apart) except ``--exchange``: the target host decides it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["add_export_ssp_parser", "add_host_run_parser"]
+
+
+class _Capture:
+    """Stands in for the sub-parsers object so that ``cli._add_run_parser`` builds a parent parser."""
+
+    def __init__(self):
+        self.parsers: dict[str, argparse.ArgumentParser] = {}
+
+    def add_parser(self, name, **kwargs):
+        parser = argparse.ArgumentParser(add_help=False, conflict_handler="resolve")
+        self.parsers[name] = parser
+        return parser
+
+
+def _scenario_parent() -> argparse.ArgumentParser:
+    from .cli import _add_run_parser
+
+    capture = _Capture()
+    _add_run_parser(capture)
+    parent = capture.parsers["run"]
+    parent.set_defaults(func=None)
+    return parent
+
+
+def _cmd_export_ssp(args: argparse.Namespace) -> int:
+    from .cli import scenario_from_args
+    from .ssp import HOST_EXCHANGE, export_ssp
+
+    if args.exchange not in (None, HOST_EXCHANGE[args.host]):
+        print(f"orthoglide export-ssp: error: --exchange {args.exchange} does not apply: {args.host} is a "
+              f"{HOST_EXCHANGE[args.host]} host", file=sys.stderr)
+        return 2
+    args.exchange = HOST_EXCHANGE[args.host]
+    scenario = scenario_from_args(args)
+    path = export_ssp(scenario, args.out, host=args.host)
+    print(f"wrote {path} for {args.host} ({HOST_EXCHANGE[args.host]} exchange: controllers' "
+          f"loop_delay_steps = {1 if HOST_EXCHANGE[args.host] == 'jacobi' else 0} unless overridden)")
+    return 0
+
+
+def add_export_ssp_parser(subparsers) -> argparse.ArgumentParser:
+    """``orthoglide export-ssp``: write the SSP of a scenario for a host."""
+    from .ssp import HOSTS
+
+    p = subparsers.add_parser(
+        "export-ssp", parents=[_scenario_parent()], conflict_handler="resolve",
+        help="write the scenario as an SSP 1.0 package (FMUs, parameter set, connections) for a "
+             "third-party host")
+    p.add_argument("--host", choices=HOSTS, default="ecos",
+                   help="host the SSP targets; sets the controllers' loop_delay_steps for its exchange "
+                        "scheme (all supported hosts are Jacobi: 1) (default: ecos)")
+    p.add_argument("--exchange", default=None, help=argparse.SUPPRESS)
+    p.add_argument("--out", required=True, help="the .ssp file to write")
+    p.set_defaults(func=_cmd_export_ssp)
+    return p
+
+
+def _cmd_host_run(args: argparse.Namespace) -> int:
+    from .hosts import HostError, run_host
+
+    try:
+        run = run_host(args.host, args.ssp, out=args.out, stop_time=args.stop_time, proxy=args.proxy,
+                       timeout=args.timeout)
+    except HostError as err:
+        print(f"orthoglide host-run: {err}", file=sys.stderr)
+        return 1
+    print(f"wrote {args.out} ({len(run.data)} rows from {run.host}{' via proxyfmu' if args.proxy else ''}, "
+          f"{run.wall_time_s:.2f} s)")
+    return 0
+
+
+def add_host_run_parser(subparsers) -> argparse.ArgumentParser:
+    """``orthoglide host-run``: run an SSP in a third-party host and write our result CSV."""
+    from .hosts import HOST_MODULES
+    from .hosts.common import DEFAULT_TIMEOUT
+
+    def positive(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not value > 0 or value != value or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"{value!r} must be a finite number > 0")
+        return value
+
+    p = subparsers.add_parser("host-run", help="simulate an SSP in ecos, libcosim or FMPy's simulate_ssp and "
+                              "write a result CSV with our columns")
+    p.add_argument("ssp", help="the .ssp file (orthoglide export-ssp)")
+    p.add_argument("--host", required=True, choices=tuple(HOST_MODULES), help="the co-simulation host")
+    p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
+    p.add_argument("--stop-time", type=positive, default=None,
+                   help="end of the run [s] (default: the SSP's DefaultExperiment stopTime)")
+    p.add_argument("--proxy", action="store_true",
+                   help="ecos only: run every FMU in its own proxyfmu process")
+    p.add_argument("--timeout", type=positive, default=DEFAULT_TIMEOUT,
+                   help=f"wall-clock limit of the host run [s] (default: {DEFAULT_TIMEOUT:g})")
+    p.set_defaults(func=_cmd_host_run)
+    return p

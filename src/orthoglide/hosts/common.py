@@ -1,0 +1,168 @@
+"""What every host driver shares: the environment a native host needs to load pythonfmu FMUs,
+a subprocess runner that never hangs, the conversion of a host's samples into our result CSV,
+and :class:`HostError`.
+
+pythonfmu's Linux binary (``binaries/linux64/<Model>.so``) calls the CPython API but does not
+link ``libpython``; inside a Python process (FMPy, libcosimpy) the symbols are already there, a
+native host (ecos, proxyfmu, libcosim's C++ tools, Simulink) must preload the library. The
+interpreter it then starts embedded does not know our virtual environment either: without
+``PYTHONHOME``/``PYTHONPATH`` the FMU's ``import numpy`` fails. :func:`native_environment`
+sets both (DESIGN.md §4).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import site
+import subprocess
+import sys
+import sysconfig
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from orchestration import write_result
+
+__all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "run_process",
+           "write_host_result", "DEFAULT_TIMEOUT"]
+
+DEFAULT_TIMEOUT = 600.0  # [s] wall-clock limit of one host run
+
+
+class HostError(RuntimeError):
+    """A host is missing, crashed, reported an error, timed out or wrote an unusable result."""
+
+    def __init__(self, host: str, message: str, log: str = ""):
+        text = f"{host}: {message}"
+        if log.strip():
+            tail = "\n    ".join(log.strip().splitlines()[-15:])
+            text += f"\n  host output (last lines):\n    {tail}"
+        super().__init__(text)
+        self.host, self.message, self.log = host, message, log
+
+
+@dataclass
+class HostRun:
+    """A converted host result: columns (``time`` first), rows, and what the run did."""
+
+    host: str
+    columns: list[str]
+    data: np.ndarray
+    command: list[str]
+    wall_time_s: float
+    notes: list[str]
+
+
+def libpython_path() -> Path:
+    """The shared libpython of the running interpreter (``sysconfig`` LDLIBRARY/INSTSONAME in LIBDIR)."""
+    libdir = sysconfig.get_config_var("LIBDIR") or ""
+    names = [sysconfig.get_config_var(k) for k in ("INSTSONAME", "LDLIBRARY")]
+    for name in names:
+        if name and name.endswith((".so", ".dylib")) or (name and ".so." in name):
+            candidate = Path(libdir) / name
+            if candidate.exists():
+                return candidate
+    raise HostError("environment", f"no shared libpython found (LIBDIR={libdir!r}, names={names}); "
+                    "pythonfmu FMUs in a native host need a Python built with --enable-shared")
+
+
+def _site_packages() -> list[str]:
+    paths = list(site.getsitepackages()) if hasattr(site, "getsitepackages") else []
+    purelib = sysconfig.get_paths()["purelib"]
+    if purelib not in paths:
+        paths.insert(0, purelib)
+    return [p for p in paths if Path(p).is_dir()]
+
+
+def native_environment(base: Mapping[str, str] | None = None, extra_path: Sequence[str | Path] = ()
+                       ) -> dict[str, str]:
+    """Environment of a native host process that loads pythonfmu FMUs.
+
+    - ``LD_PRELOAD``: libpython (prepended to any existing value);
+    - ``PYTHONHOME``: the base installation (stdlib) of this interpreter;
+    - ``PYTHONPATH``: this environment's site-packages (numpy, scipy, ...), so the FMUs'
+      imports resolve as in our own master;
+    - ``PYTHONEXECUTABLE``: this interpreter (read by some embedders; harmless elsewhere);
+    - ``PYTHONNOUSERSITE=1``: no user site-packages in the middle;
+    - ``PATH``: ``extra_path`` first (e.g. the folder of ``proxyfmu``).
+    """
+    env = dict(os.environ if base is None else base)
+    lib = str(libpython_path())
+    preload = [p for p in env.get("LD_PRELOAD", "").split(":") if p and p != lib]
+    env["LD_PRELOAD"] = ":".join([lib, *preload])
+    env["PYTHONHOME"] = sys.base_prefix
+    python_path = [*_site_packages(), *[p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]]
+    env["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(python_path))
+    env["PYTHONEXECUTABLE"] = sys.executable
+    env["PYTHONNOUSERSITE"] = "1"
+    if extra_path:
+        env["PATH"] = os.pathsep.join([*(str(p) for p in extra_path), env.get("PATH", "")])
+    return env
+
+
+def _kill_group(process: subprocess.Popen) -> None:
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def run_process(host: str, command: Sequence[str], cwd: str | Path, env: Mapping[str, str],
+                timeout: float = DEFAULT_TIMEOUT, stdin_text: str | None = None) -> tuple[str, float]:
+    """Run ``command`` in its own process group; return (combined output, wall time [s]).
+
+    Raises :class:`HostError` on a missing executable, a non-zero exit, a signal (crash) or the
+    timeout; the whole process group (proxyfmu children included) is killed on a timeout.
+    """
+    t0 = time.perf_counter()
+    try:
+        process = subprocess.Popen(list(command), cwd=str(cwd), env=dict(env), stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, stdin=subprocess.PIPE if stdin_text is not None
+                                   else subprocess.DEVNULL, start_new_session=True, text=True,
+                                   errors="replace")
+    except FileNotFoundError as err:
+        raise HostError(host, f"cannot start {command[0]}: {err.strerror}") from None
+    except PermissionError as err:
+        raise HostError(host, f"cannot start {command[0]}: {err.strerror} (not executable?)") from None
+    try:
+        output, _ = process.communicate(stdin_text, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        _kill_group(process)
+        output, _ = process.communicate()
+        raise HostError(host, f"no result after the time limit of {timeout:g} s; the host and its "
+                        "children were killed", output or "") from None
+    except BaseException:
+        _kill_group(process)
+        process.wait()
+        raise
+    finally:
+        # children (proxyfmu instances) must not outlive a failed host
+        if process.returncode is not None and process.returncode != 0:
+            _kill_group(process)
+    wall = time.perf_counter() - t0
+    code = process.returncode
+    if code < 0:
+        name = signal.Signals(-code).name if -code in signal.Signals._value2member_map_ else str(-code)
+        raise HostError(host, f"{Path(command[0]).name} crashed (signal {name})", output)
+    if code != 0:
+        raise HostError(host, f"{Path(command[0]).name} exited with code {code}", output)
+    return output, wall
+
+
+def write_host_result(run: HostRun, out: str | Path, sidecar: Mapping | None = None) -> Path:
+    """Write ``run`` as our result CSV (``time`` then ``component.variable``) + JSON side-car."""
+    meta = {"host": run.host, "command": run.command, "wall_time_s": run.wall_time_s,
+            "rows": int(len(run.data)), "notes": run.notes}
+    meta.update(sidecar or {})
+    return write_result(out, run.columns, run.data, meta)
+
+
+def check_columns(host: str, wanted: Sequence[str], available: Sequence[str], log: str = "") -> None:
+    missing = [c for c in wanted if c not in available]
+    if missing:
+        raise HostError(host, f"the host's result lacks column(s) {missing[:6]}"
+                        f"{' ...' if len(missing) > 6 else ''}", log)

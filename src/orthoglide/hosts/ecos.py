@@ -1,0 +1,204 @@
+"""ecos (PyPI ``ecospy``) as a host: its native C++ CLI ``ecos simulate`` on the SSP, optionally
+with every FMU in its own ``proxyfmu`` process (``--proxy``).
+
+Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
+
+- the wheel ships ``binaries/ecos`` and ``binaries/proxyfmu`` without the executable bit: the
+  driver uses executable copies in a cache folder (``$XDG_CACHE_HOME/orthoglide-fmi/``);
+  they need Debian's ``libtbb12`` (``scripts/install-system-deps.sh``);
+- native host: libpython preloaded and the Python environment exported
+  (:func:`~orthoglide.hosts.common.native_environment`);
+- parameters of the SSD's bindings are applied only with ``--parameterSet default``;
+- a run of fewer than 10 steps crashes (integer division by zero in its progress report): the
+  driver runs at least 10 steps and keeps the ones asked for;
+- the time is accumulated (``t += h``) and the loop runs while ``t + h <= stop``: the driver asks
+  for half a step more and labels row k with ``t0 + k·h`` from the iteration counter;
+- the CSV has 6 decimals (``std::to_string``): about 5e-7 of each column's unit;
+- after each step it sets the inputs of the next point and reads every output again before
+  logging, so the logged value of a feed-through output is the one evaluated on the *next*
+  inputs, not the one it exchanged. For an output that feeds a connection the driver reports the
+  value the host delivered (the logged value of the connected input); others as logged.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import stat
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ..ssp import SspError, read_ssp
+from .common import DEFAULT_TIMEOUT, HostError, HostRun, check_columns, native_environment, run_process
+
+__all__ = ["run", "available", "binaries", "proxy_source", "HOST", "MIN_STEPS"]
+
+HOST = "ecos"
+MIN_STEPS = 10
+PARAMETER_SET = "default"
+_TBB_HINT = ("ecos needs Debian's libtbb12 (oneTBB runtime): run scripts/install-system-deps.sh as root, "
+             "or `apt-get install libtbb12`")
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "orthoglide-fmi"
+
+
+def binaries() -> tuple[Path, Path]:
+    """Executable ``ecos`` and ``proxyfmu`` of the installed ecospy (copied once if needed)."""
+    try:
+        import ecospy  # noqa: F401  (importing loads libecosc.so, which also needs libtbb)
+    except ImportError as err:
+        raise HostError(HOST, f"ecospy is not installed ({err}); pip install 'orthoglide-fmi[hosts]'") from None
+    except OSError as err:
+        raise HostError(HOST, f"ecospy cannot load its library: {err}; {_TBB_HINT}") from None
+    from importlib import metadata
+
+    source = Path(ecospy.__file__).parent / "binaries"
+    exe = ".exe" if os.name == "nt" else ""
+    wanted = [source / f"ecos{exe}", source / f"proxyfmu{exe}"]
+    for path in wanted:
+        if not path.is_file():
+            raise HostError(HOST, f"{path} is missing from the ecospy package")
+    if all(os.access(p, os.X_OK) for p in wanted):
+        return wanted[0], wanted[1]
+    target = _cache_dir() / f"ecos-{metadata.version('ecospy')}"
+    copies = [target / p.name for p in wanted]
+    if not all(c.is_file() and c.stat().st_size == p.stat().st_size and os.access(c, os.X_OK)
+               for c, p in zip(copies, wanted)):
+        target.mkdir(parents=True, exist_ok=True)
+        for p, c in zip(wanted, copies):
+            tmp = c.with_name(f".{c.name}.{os.getpid()}")
+            shutil.copyfile(p, tmp)
+            tmp.chmod(tmp.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
+            os.replace(tmp, c)
+    return copies[0], copies[1]
+
+
+def available() -> tuple[bool, str]:
+    try:
+        ecos, _ = binaries()
+        run_process(HOST, [str(ecos), "--version"], tempfile.gettempdir(), native_environment(), timeout=30)
+    except HostError as err:
+        text = str(err)
+        if "libtbb" in text:
+            return False, f"libtbb12 is not installed ({_TBB_HINT})"
+        return False, text
+    return True, ""
+
+
+def proxy_source(fmu: str, remote: str | None = None) -> str:
+    """The SSD ``source`` that makes ecos run ``fmu`` (path in the SSP) in a proxyfmu process.
+
+    ``remote`` is ``host:port`` of a ``proxyfmu boot --port P`` service on another machine;
+    without it ecos starts a local proxyfmu process per instance.
+    """
+    return f"proxyfmu://{remote or 'localhost'}?file={fmu}"
+
+
+def _proxied_copy(ssp: Path, folder: Path, remote: str | None) -> Path:
+    """Unzip ``ssp`` into ``folder`` with every component source rewritten to proxyfmu."""
+    from lxml import etree
+
+    from ..ssp import NS
+
+    with zipfile.ZipFile(ssp) as zf:
+        zf.extractall(folder)
+    ssd = folder / "SystemStructure.ssd"
+    tree = etree.parse(str(ssd))
+    for component in tree.getroot().iter(f"{{{NS['ssd']}}}Component"):
+        component.set("source", proxy_source(component.get("source"), remote))
+    tree.write(str(ssd), xml_declaration=True, encoding="UTF-8")
+    return folder
+
+
+def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path) as handle:
+        header = [h.strip() for h in handle.readline().split(",")]
+    names = []
+    for h in header:
+        names.append(h.split("[", 1)[0].replace("::", ".") if "::" in h else h)
+    data = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=float, ndmin=2)
+    return names, data
+
+
+def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
+        proxy: bool = False, remote: str | None = None) -> HostRun:
+    """Simulate ``ssp`` with ``ecos simulate``; ``proxy``: every FMU in its own proxyfmu process."""
+    ssp = Path(ssp).resolve()
+    try:
+        system = read_ssp(ssp)
+    except SspError as err:
+        raise HostError(HOST, str(err)) from None
+    h = system.step_size
+    stop = system.stop_time if stop_time is None else float(stop_time)
+    if not (math.isfinite(h) and h > 0):
+        raise HostError(HOST, f"{ssp}: no step size in the SSD (osp:FixedStepAlgorithm baseStepSize)")
+    steps = round((stop - system.start_time) / h)
+    if steps < 1 or abs(system.start_time + steps * h - stop) > 1e-9 * max(1.0, stop):
+        raise HostError(HOST, f"stop time {stop!r} s is not a positive multiple of the step size {h} s")
+    ecos, proxyfmu = binaries()
+    run_steps = max(steps, MIN_STEPS)
+    notes = ["Jacobi exchange (ecos fixed_step_algorithm)",
+             "t0: ecos exchanges during initialisation mode, then once more after it",
+             "CSV printed with 6 decimals",
+             "connected feed-through outputs: the value delivered to the connected input"]
+    if run_steps != steps:
+        notes.append(f"ran {run_steps} steps (ecos crashes below {MIN_STEPS}), kept {steps}")
+    with tempfile.TemporaryDirectory(prefix="orthoglide-ecos-") as tmp:
+        tmp = Path(tmp)
+        if proxy or remote:
+            target = _proxied_copy(ssp, tmp / "system", remote)
+            csv = tmp / "system.csv"
+            notes.append(f"every FMU in its own proxyfmu process ({remote or 'local'})")
+        else:
+            target = ssp
+            csv = tmp / f"{ssp.stem}.csv"
+        command = [str(ecos), "simulate", "--path", str(target), "--stepSize", repr(h),
+                   "--startTime", repr(system.start_time),
+                   "--stopTime", repr(system.start_time + (run_steps + 0.5) * h),
+                   "--parameterSet", PARAMETER_SET, "--logLevel", "warn"]
+        env = native_environment(extra_path=[proxyfmu.parent])
+        output, wall = run_process(HOST, command, tmp, env, timeout)
+        _raise_on_logged_errors(output)
+        if not csv.exists():
+            raise HostError(HOST, f"ecos wrote no CSV ({csv.name})", output)
+        names, data = _read_csv(csv)
+    check_columns(HOST, ["iterations", *system.columns], names, output)
+    if len(data) < steps + 1:
+        raise HostError(HOST, f"the CSV has {len(data)} rows, expected {steps + 1} (the run stopped early)",
+                        output)
+    data = data[: steps + 1]
+    iterations = data[:, names.index("iterations")]
+    if not np.array_equal(iterations, np.arange(steps + 1)):
+        raise HostError(HOST, "the CSV's iteration counter is not 0, 1, 2, ...", output)
+    delivered = {f"{src}.{svar}": f"{dst}.{dvar}" for src, svar, dst, dvar in system.connections}
+    columns = []
+    for column in system.columns:
+        sink = delivered.get(column)
+        source = sink if sink in names else column
+        columns.append(data[:, names.index(source)])
+    time = system.start_time + h * iterations
+    rows = np.column_stack([time, *columns])
+    # at t0 the connected input may still be unset (ecos logs NaN there): the output as logged
+    for j, column in enumerate(system.columns, start=1):
+        if not np.isfinite(rows[0, j]):
+            rows[0, j] = data[0, names.index(column)]
+    if not np.all(np.isfinite(rows)):
+        bad = [system.columns[j - 1] for j in range(1, rows.shape[1]) if not np.all(np.isfinite(rows[:, j]))]
+        raise HostError(HOST, f"non-finite values in {bad[:4]} (an FMU failed; ecos continues after a "
+                        "discarded step)", output)
+    return HostRun(HOST, ["time", *system.columns], rows, command, wall, notes)
+
+
+def _raise_on_logged_errors(output: str) -> None:
+    """ecos logs a failed FMI call (fmi2Error/fmi2Discard) and goes on: treat it as a failure."""
+    errors = [line for line in output.splitlines() if "[error]" in line.lower() or "[err]" in line.lower()
+              or "fmi2error" in line.lower() or "discard" in line.lower()]
+    if errors:
+        raise HostError(HOST, "an FMU reported an error during the run", "\n".join(errors[-15:]))

@@ -1,0 +1,140 @@
+"""libcosim (PyPI ``libcosimpy``, the Open Simulation Platform's co-simulation library) as a host.
+
+The child process loads the SSP with ``CosimExecution.from_ssp_file`` (which applies the
+component's first bound parameter set, i.e. our ``default`` SSV), observes every Real output with
+a time-series observer and runs the fixed-step algorithm. Quirks (docs/hosts/libcosim.md):
+
+- step sizes and times are integers in nanoseconds (2.5 ms = 2 500 000 ns);
+- fixed-step algorithm = Jacobi: every simulator sets its inputs, steps and reads its outputs,
+  then the connections are transferred; a feed-through output seen at t_k is the one committed
+  at t_{k-1}; its initialisation iterates the exchange in initialisation mode (N passes) and
+  transfers once more after ``fmi2ExitInitializationMode``;
+- the FMUs run in the Python process of libcosimpy (libpython is there already), on libcosim's
+  worker threads.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..ssp import SspError, read_ssp
+from .common import DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
+
+__all__ = ["run", "available", "HOST", "NANOSECONDS"]
+
+HOST = "libcosim"
+NANOSECONDS = 1_000_000_000
+
+
+def available() -> tuple[bool, str]:
+    try:
+        import libcosimpy.CosimExecution  # noqa: F401
+    except (ImportError, OSError) as err:
+        return False, f"libcosimpy is not importable ({err}); pip install 'orthoglide-fmi[hosts]'"
+    return True, ""
+
+
+def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
+        proxy: bool = False) -> HostRun:
+    """Simulate ``ssp`` with libcosim's fixed-step algorithm; return our columns."""
+    if proxy:
+        raise HostError(HOST, "--proxy is only available with --host ecos (use libcosim's proxyfmu "
+                        "URIs in an OSP configuration instead)")
+    ssp = Path(ssp).resolve()
+    try:
+        system = read_ssp(ssp)
+    except SspError as err:
+        raise HostError(HOST, str(err)) from None
+    h = system.step_size
+    stop = system.stop_time if stop_time is None else float(stop_time)
+    if not (math.isfinite(h) and h > 0):
+        raise HostError(HOST, f"{ssp}: no step size in the SSD (osp:FixedStepAlgorithm baseStepSize)")
+    steps = round((stop - system.start_time) / h)
+    if steps < 1 or abs(system.start_time + steps * h - stop) > 1e-9 * max(1.0, stop):
+        raise HostError(HOST, f"stop time {stop!r} s is not a positive multiple of the step size {h} s")
+    step_ns = round(h * NANOSECONDS)
+    if abs(step_ns / NANOSECONDS - h) > 1e-15:
+        raise HostError(HOST, f"step size {h!r} s is not a whole number of nanoseconds")
+    with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
+        result = Path(tmp) / "result.npz"
+        columns = ",".join(system.columns)
+        command = [sys.executable, "-m", "orthoglide.hosts.libcosim", str(ssp), str(result), str(step_ns),
+                   str(steps), columns]
+        output, wall = run_process(HOST, command, tmp, _env(), timeout)
+        if not result.exists():
+            raise HostError(HOST, "libcosim wrote no result", output)
+        with np.load(result, allow_pickle=False) as npz:
+            names = [str(n) for n in npz["names"]]
+            data = npz["data"]
+            error = str(npz["error"]) if "error" in npz else ""
+    if error:
+        raise HostError(HOST, error, output)
+    check_columns(HOST, system.columns, names, output)
+    if len(data) != steps + 1:
+        raise HostError(HOST, f"expected {steps + 1} samples, got {len(data)}", output)
+    time = system.start_time + h * np.arange(steps + 1)
+    rows = np.column_stack([time, data[:, [names.index(c) for c in system.columns]]])
+    notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
+             "t0: libcosim iterates the exchange in initialisation mode, then transfers once more"]
+    return HostRun(HOST, ["time", *system.columns], rows, command, wall, notes)
+
+
+def _env() -> dict:
+    import os
+
+    return dict(os.environ)
+
+
+# -- child process ------------------------------------------------------------------------------
+def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str]) -> int:
+    from libcosimpy.CosimEnums import CosimExecutionState, CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    def fail(message: str) -> int:
+        np.savez(out, names=np.array(columns), data=np.zeros((0, len(columns))), error=np.array(message))
+        return 0
+
+    try:
+        execution = CosimExecution.from_ssp_file(ssp, step_size=step_ns)
+    except AssertionError as err:
+        from libcosimpy._internal import get_last_error_message
+
+        return fail(f"cannot load the SSP: {get_last_error_message() or err}")
+    observer = CosimObserver.create_time_series(buffer_size=steps + 10)
+    execution.add_observer(observer)
+    where = []
+    for column in columns:
+        component, variable = column.split(".", 1)
+        index = execution.slave_index_from_instance_name(component)
+        refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+        if variable not in refs:
+            return fail(f"libcosim does not see {column}")
+        observer.start_time_series(index, refs[variable], CosimVariableType.REAL)
+        where.append((index, refs[variable]))
+    ok = execution.step(steps)
+    if not ok or execution.status().state == CosimExecutionState.ERROR.value:
+        from libcosimpy._internal import get_last_error_message
+
+        return fail(f"the simulation failed at t = {execution.status().current_time / 1e9:g} s: "
+                    f"{get_last_error_message()}")
+    data = np.empty((steps + 1, len(columns)))
+    for j, (index, ref) in enumerate(where):
+        values, step_numbers, _ = observer.time_series_real_samples(index, ref, from_step=0,
+                                                                      sample_count=steps + 1)
+        if len(values) != steps + 1 or list(step_numbers) != list(range(steps + 1)):
+            return fail(f"{columns[j]}: {len(values)} samples (steps {list(step_numbers)[:3]}...), "
+                        f"expected {steps + 1}")
+        data[:, j] = values
+    np.savez(out, names=np.array(columns), data=data)
+    return 0
+
+
+if __name__ == "__main__":
+    ssp_path, out_path, step_text, steps_text, column_text = sys.argv[1:6]
+    sys.exit(_child(ssp_path, out_path, int(step_text), int(steps_text), column_text.split(",")))
