@@ -1,0 +1,75 @@
+"""Fixtures of the third-party host tests: short scenarios, exported SSPs, our master's Jacobi
+reference CSVs, and probes for the FMU behaviour the native hosts rely on."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from orthoglide.scenarios import Scenario
+
+#: triangle at 2 m/s², 20 samples of 2.5 ms (>= 10 steps: ecos crashes below), paper noise and
+#: uncertainty, seed 0: short enough for the whole host matrix to run in about a minute
+SHORT = dict(trajectory="triangle", max_acceleration=2.0, stop_time=0.05, seed=0)
+CONTROLLERS = ("ctc", "gpc", "rgpc")
+
+
+def short_scenario(controller: str, fmu_dir: Path, **changes) -> Scenario:
+    return Scenario(controller=controller, fmu_dir=str(fmu_dir), **{**SHORT, **changes})
+
+
+def require_host(host: str) -> None:
+    """Skip only when the host's package truly cannot be used here, and say why."""
+    from orthoglide.hosts import host_available
+
+    ok, reason = host_available(host)
+    if not ok:
+        pytest.skip(f"{host} unavailable: {reason}")
+
+
+@pytest.fixture(scope="session")
+def host_cases(fmu_dir, tmp_path_factory):
+    """controller -> (SSP for a Jacobi host, `orthoglide run --exchange jacobi` CSV)."""
+    from orthoglide.runner import run_scenario
+    from orthoglide.ssp import export_ssp
+
+    folder = tmp_path_factory.mktemp("host_cases")
+    cases = {}
+    for controller in CONTROLLERS:
+        scenario = short_scenario(controller, fmu_dir)
+        ssp = export_ssp(scenario, folder / f"{controller}.ssp", host="ecos")
+        reference = folder / f"{controller}_jacobi.csv"
+        run_scenario(scenario.replace(exchange="jacobi"), reference)
+        cases[controller] = (ssp, reference)
+    return cases
+
+
+def fmu_outputs_valid_in_initialization_mode(fmu_dir: Path) -> tuple[bool, str]:
+    """Do the plant's outputs read in initialisation mode equal those after it?
+
+    ecos and libcosim exchange values in initialisation mode (FMI 2.0 allows reading outputs
+    there); the controller then starts from whatever the plant reported.
+    """
+    from orchestration import FmuComponent
+
+    scenario = short_scenario("gpc", fmu_dir, exchange="jacobi")
+    from orthoglide.scenarios import build_system
+
+    spec, _ = build_system(scenario)
+    plant = spec.component("plant")
+    with FmuComponent("plant", plant.path) as fmu:
+        fmu.instantiate()
+        fmu.set_parameters(plant.parameters)
+        fmu._slave.setupExperiment(startTime=0.0)
+        fmu._slave.enterInitializationMode()
+        vrs = fmu.value_references(["q_1", "q_meas_1"])
+        during = fmu.get_real(vrs)
+        fmu._slave.exitInitializationMode()
+        fmu._initialized = True
+        after = fmu.get_real(vrs)
+    if during != after:
+        return False, (f"OrthoglidePlant reports q_1, q_meas_1 = {during} in initialisation mode but {after} "
+                       "after it; ecos/libcosim feed those values to the controller, which starts its RST "
+                       "histories from them")
+    return True, ""
