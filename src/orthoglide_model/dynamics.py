@@ -28,6 +28,7 @@ from .kinematics import inv3, inverse_jacobian_from_radii, matvec3, second_order
 from .parameters import RobotParameters
 
 __all__ = [
+    "ForwardDynamics",
     "friction_force",
     "platform_acceleration",
     "joint_acceleration",
@@ -79,6 +80,67 @@ def _solve_sym3(a, b, c, d, e, f, r1, r2, r3) -> Vec3:
     )
 
 
+class ForwardDynamics:
+    """Direct dynamic model (eq. 20) of one robot and load, constants precomputed (plant hot path).
+
+    ``ForwardDynamics(params, load_mass)(p, pd, force)`` is :func:`platform_acceleration`; the
+    plant builds one per load state and calls it at every RK4 stage, so the whole right-hand side
+    is written out in scalar arithmetic here (K = J⁻¹ with unit diagonal, ``K_ij = -p_j/ρ_i``).
+    """
+
+    __slots__ = ("L1s", "L2s", "L3s", "mq", "mu", "mP", "wq", "wp", "fv", "fc", "ve", "a_diag", "lengths")
+
+    def __init__(self, params: RobotParameters, load_mass: float = 0.0):
+        self.lengths = params.leg_lengths
+        self.L1s, self.L2s, self.L3s = (L * L for L in params.leg_lengths)
+        self.mq, self.mu, self.mP, self.wq, self.wp = _masses(params, load_mass)
+        self.fv, self.fc, self.ve = params.viscous_friction, params.coulomb_friction, params.friction_velocity
+        self.a_diag = 2.0 * self.mu + self.mP
+
+    def __call__(self, p: Sequence[float], pd: Sequence[float], force: Sequence[float]) -> Vec3:
+        x, y, z = p
+        xx, yy, zz = x * x, y * y, z * z
+        s1, s2, s3 = self.L1s - yy - zz, self.L2s - xx - zz, self.L3s - xx - yy
+        if s1 <= 0.0 or s2 <= 0.0 or s3 <= 0.0:
+            leg_radii(p, _Lengths(self.lengths))  # raises the WorkspaceError with its message
+        r1, r2, r3 = math.sqrt(s1), math.sqrt(s2), math.sqrt(s3)
+        k12, k13 = -y / r1, -z / r1
+        k21, k23 = -x / r2, -z / r2
+        k31, k32 = -x / r3, -y / r3
+        vx, vy, vz = pd
+        qd1 = vx + k12 * vy + k13 * vz
+        qd2 = k21 * vx + vy + k23 * vz
+        qd3 = k31 * vx + k32 * vy + vz
+        vxx, vyy, vzz = vx * vx, vy * vy, vz * vz
+        d1, d2, d3 = qd1 - vx, qd2 - vy, qd3 - vz
+        c1 = -(vyy + vzz + d1 * d1) / r1  # eq. 19
+        c2 = -(vxx + vzz + d2 * d2) / r2
+        c3 = -(vxx + vyy + d3 * d3) / r3
+        mq, mu, fv, fc, ve = self.mq, self.mu, self.fv, self.fc, self.ve
+        tanh = math.tanh
+        f1 = force[0] - fv * qd1 - fc * tanh(qd1 / ve) - mq * c1
+        f2 = force[1] - fv * qd2 - fc * tanh(qd2 / ve) - self.wq - mq * c2
+        f3 = force[2] - fv * qd3 - fc * tanh(qd3 / ve) - mq * c3
+        b1 = f1 + k21 * f2 + k31 * f3 - mu * c1  # Kᵀ f - μ c + G_p
+        b2 = k12 * f1 + f2 + k32 * f3 - mu * c2 - self.wp
+        b3 = k13 * f1 + k23 * f2 + f3 - mu * c3
+        ad = self.a_diag  # A_p = m_q KᵀK + μ (K + Kᵀ) + m_P I
+        a11 = mq * (1.0 + k21 * k21 + k31 * k31) + ad
+        a22 = mq * (k12 * k12 + 1.0 + k32 * k32) + ad
+        a33 = mq * (k13 * k13 + k23 * k23 + 1.0) + ad
+        a12 = mq * (k12 + k21 + k31 * k32) + mu * (k12 + k21)
+        a13 = mq * (k13 + k21 * k23 + k31) + mu * (k13 + k31)
+        a23 = mq * (k12 * k13 + k23 + k32) + mu * (k23 + k32)
+        return _solve_sym3(a11, a12, a13, a22, a23, a33, b1, b2, b3)
+
+
+class _Lengths:
+    """Leg lengths in the shape :func:`leg_radii` reads (for its error message)."""
+
+    def __init__(self, lengths):
+        self.leg_lengths = lengths
+
+
 def platform_acceleration(
     p: Sequence[float],
     pd: Sequence[float],
@@ -99,27 +161,7 @@ def platform_acceleration(
     load_mass : float
         Extra mass carried by the platform [kg].
     """
-    rho = leg_radii(p, params)
-    K = inverse_jacobian_from_radii(p, rho)
-    qd = matvec3(K, pd)
-    c = second_order_term(rho, pd, qd)
-    mq, mu, mP, wq, wp = _masses(params, load_mass)
-    ff = friction_force(qd, params)
-    # f = Γ - F_f + G_q - m_q c, with G_q = (0, -wq, 0)
-    f = (force[0] - ff[0] - mq * c[0], force[1] - ff[1] - wq - mq * c[1], force[2] - ff[2] - mq * c[2])
-    r = tmatvec3(K, f)
-    (k11, k12, k13), (k21, k22, k23), (k31, k32, k33) = K
-    # A_p = m_q KᵀK + μ (K + Kᵀ) + m_P I (symmetric)
-    a11 = mq * (k11 * k11 + k21 * k21 + k31 * k31) + 2.0 * mu * k11 + mP
-    a22 = mq * (k12 * k12 + k22 * k22 + k32 * k32) + 2.0 * mu * k22 + mP
-    a33 = mq * (k13 * k13 + k23 * k23 + k33 * k33) + 2.0 * mu * k33 + mP
-    a12 = mq * (k11 * k12 + k21 * k22 + k31 * k32) + mu * (k12 + k21)
-    a13 = mq * (k11 * k13 + k21 * k23 + k31 * k33) + mu * (k13 + k31)
-    a23 = mq * (k12 * k13 + k22 * k23 + k32 * k33) + mu * (k23 + k32)
-    return _solve_sym3(
-        a11, a12, a13, a22, a23, a33,
-        r[0] - mu * c[0], r[1] - mu * c[1] - wp, r[2] - mu * c[2],
-    )
+    return ForwardDynamics(params, load_mass)(p, pd, force)
 
 
 def joint_acceleration(

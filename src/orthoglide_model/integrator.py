@@ -36,6 +36,11 @@ def rk4_step(p: Sequence[float], v: Sequence[float], h: float, accel: Accelerati
     v4 = (v[0] + h * a3[0], v[1] + h * a3[1], v[2] + h * a3[2])
     a4 = accel(p4, v4)
     s = h / 6.0
-    p_new = tuple(p[i] + s * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) for i in range(3))
-    v_new = tuple(v[i] + s * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) for i in range(3))
-    return p_new, v_new
+    return (
+        (p[0] + s * (v[0] + 2.0 * (v2[0] + v3[0]) + v4[0]),
+         p[1] + s * (v[1] + 2.0 * (v2[1] + v3[1]) + v4[1]),
+         p[2] + s * (v[2] + 2.0 * (v2[2] + v3[2]) + v4[2])),
+        (v[0] + s * (a1[0] + 2.0 * (a2[0] + a3[0]) + a4[0]),
+         v[1] + s * (a1[1] + 2.0 * (a2[1] + a3[1]) + a4[1]),
+         v[2] + s * (a1[2] + 2.0 * (a2[2] + a3[2]) + a4[2])),
+    )

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from .dynamics import platform_acceleration
+from .dynamics import ForwardDynamics
 from .errors import ParameterError, WorkspaceError
 from .geometry import check_joints, check_pose, igm, leg_radii
 from .integrator import rk4_step, substep_count
@@ -76,6 +76,8 @@ class PlantSimulator:
         self.load_time = load_time
         self.max_substep = max_substep
         self._noise = GaussianNoise(seed)
+        self._free = ForwardDynamics(params)  # eq. 20 without and with the extra load
+        self._loaded = ForwardDynamics(params, load_mass)
         self.p: Vec3 = p0
         self.pd: Vec3 = (0.0, 0.0, 0.0)
         self.q_meas: Vec3 = (0.0, 0.0, 0.0)
@@ -112,11 +114,11 @@ class PlantSimulator:
         force = (float(force[0]), float(force[1]), float(force[2]))
         if not all(math.isfinite(f) for f in force):
             raise ParameterError(f"force = {force!r} N must be finite")
-        load = self.load_mass if self.load_active(time) else 0.0
         params = self.params
+        dynamics = self._loaded if self.load_active(time) else self._free
 
         def accel(p: Vec3, v: Vec3) -> Vec3:
-            return platform_acceleration(p, v, force, params, load)
+            return dynamics(p, v, force)
 
         n = substep_count(step_size, self.max_substep)
         h = step_size / n
