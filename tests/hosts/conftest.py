@@ -9,9 +9,10 @@ import pytest
 
 from orthoglide.scenarios import Scenario
 
-#: triangle at 2 m/s², 20 samples of 2.5 ms (>= 10 steps: ecos crashes below), paper noise and
+#: triangle at 2 m/s², 40 samples of 2.5 ms (>= 10 steps: ecos crashes below; the figure starts
+#: after the 50 ms rest), paper noise and
 #: uncertainty, seed 0: short enough for the whole host matrix to run in about a minute
-SHORT = dict(trajectory="triangle", max_acceleration=2.0, stop_time=0.05, seed=0)
+SHORT = dict(trajectory="triangle", max_acceleration=2.0, stop_time=0.1, seed=0)
 CONTROLLERS = ("ctc", "gpc", "rgpc")
 
 
