@@ -62,7 +62,7 @@ def libpython_path() -> Path:
     libdir = sysconfig.get_config_var("LIBDIR") or ""
     names = [sysconfig.get_config_var(k) for k in ("INSTSONAME", "LDLIBRARY")]
     for name in names:
-        if name and name.endswith((".so", ".dylib")) or (name and ".so." in name):
+        if name and (name.endswith((".so", ".dylib")) or ".so." in name):
             candidate = Path(libdir) / name
             if candidate.exists():
                 return candidate
