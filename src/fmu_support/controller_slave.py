@@ -155,6 +155,7 @@ class ControllerSlave(DescribedSlave):
                              "trajectory's preview_steps equal to it)")
         self._ctrl = ComputedTorqueController(rst, self.nominal_model(), int(self.preview_steps),
                                               force_limit=self.force_limit)
+        self._cache = self._committed = None  # built again at exit_initialization_mode: nothing stale
 
     # -- law -----------------------------------------------------------------------------------
     def current_forces(self) -> tuple:

@@ -84,7 +84,19 @@ class DescribedSlave(Fmi2Slave):
     # pythonfmu 0.7.0 frees the Python instance when a callback raises and frees it again in
     # fmi2FreeInstance (a double Py_DECREF that crashes the host at random). So no callback may
     # raise: a failure is logged as fmi2Error and reported by the next do_step as fmi2Discard.
+    def enter_initialization_mode(self):
+        # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
+        # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros.
+        # A failure is reported by exit_initialization_mode, after the host's last parameter change.
+        self._initialize()
+
     def exit_initialization_mode(self):
+        message = self._initialize()
+        if message:
+            self.fail(message)
+
+    def _initialize(self) -> Optional[str]:
+        """Check the build and the parameters and build the model; the error message or None."""
         try:
             message = check_same_build(self.resources)
             if message is None:
@@ -95,8 +107,7 @@ class DescribedSlave(Fmi2Slave):
             message = f"{self.__class__.__name__} '{self.instance_name}': {err}"
         except Exception as err:  # a bug must not crash the host either
             message = f"{self.__class__.__name__} '{self.instance_name}': internal error {err!r}"
-        if message:
-            self.fail(message)
+        return message
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if self._failure is not None:

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from orthoglide_model import RobotParameters, inverse_dynamics
+from orthoglide_model import RobotParameters
+from orthoglide_model.dynamics import InverseDynamics
 
 from .rst import RstController, RstFilter
 
@@ -57,6 +58,7 @@ class ComputedTorqueController:
         self.model = model
         self.preview_steps = preview_steps
         self.force_limit = force_limit
+        self._inverse_dynamics = InverseDynamics(model)  # Â(q) w + ĥ(q, q̇), eq. 1
         self._axes = [RstFilter(rst, preview_steps) for _ in range(3)]
         self._started = False
 
@@ -84,7 +86,7 @@ class ComputedTorqueController:
     def forces(self, q_meas: Sequence[float], qd_meas: Sequence[float], r_newest: Sequence[float]) -> Vec3:
         """Actuator forces Γ [N] for the inputs of the current sample (pure: no state change)."""
         w = self.acceleration_command(q_meas, r_newest)
-        gamma = inverse_dynamics(q_meas, qd_meas, w, self.model)
+        gamma = self._inverse_dynamics(q_meas, qd_meas, w)
         limit = self.force_limit
         if limit > 0.0:
             gamma = tuple(min(limit, max(-limit, g)) for g in gamma)

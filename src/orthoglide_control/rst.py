@@ -191,6 +191,7 @@ class RstFilter:
         self._du_hist = [0.0] * len(self._s1)            # Δu(t-1), Δu(t-2), ...
         self._r_hist = [float(r0)] * (self._n_ref - 1)   # r(t+P-1), r(t+P-2), ...
         self._u = 0.0
+        self._last = None
 
     def _delta_u(self, y: float, r_newest: float) -> float:
         acc = -self._r0 * y
@@ -206,11 +207,15 @@ class RstFilter:
 
     def output(self, y: float, r_newest: float) -> float:
         """u(t) [m/s²] for y(t) [m] and r(t+P) [m]; does not change the state."""
-        return self._u + self._delta_u(y, r_newest)
+        du = self._delta_u(y, r_newest)
+        self._last = (y, r_newest, du)  # commit() with the same inputs reuses it
+        return self._u + du
 
     def commit(self, y: float, r_newest: float) -> float:
         """Advance one sample with y(t), r(t+P); returns the committed u(t) [m/s²]."""
-        du = self._delta_u(y, r_newest)
+        last = self._last
+        du = last[2] if last is not None and last[0] == y and last[1] == r_newest else self._delta_u(y, r_newest)
+        self._last = None
         self._u += du
         if self._y_hist:
             self._y_hist.pop()

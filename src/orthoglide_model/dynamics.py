@@ -29,6 +29,7 @@ from .parameters import RobotParameters
 
 __all__ = [
     "ForwardDynamics",
+    "InverseDynamics",
     "friction_force",
     "platform_acceleration",
     "joint_acceleration",
@@ -181,6 +182,39 @@ def joint_acceleration(
     return (Kp[0] + c[0], Kp[1] + c[1], Kp[2] + c[2])
 
 
+class InverseDynamics:
+    """Inverse dynamic model (eq. 1) of one robot and load, constants precomputed (controller hot path).
+
+    ``InverseDynamics(params, load_mass)(q, qd, qdd)`` is :func:`inverse_dynamics`, evaluated as
+    ``Γ = m_q q̈ + F_f - G_q + μ Jᵀ q̈ + μ p̈ + Jᵀ(m_P p̈ - G_p)`` with ``p̈ = J (q̈ - c)``, which is
+    ``Jᵀ(A_p p̈ + h_p)`` written without forming A_p.
+    """
+
+    __slots__ = ("params", "mq", "mu", "mP", "wq", "wp")
+
+    def __init__(self, params: RobotParameters, load_mass: float = 0.0):
+        self.params = params
+        self.mq, self.mu, self.mP, self.wq, self.wp = _masses(params, load_mass)
+
+    def __call__(self, q: Sequence[float], qd: Sequence[float], qdd: Sequence[float],
+                 friction_velocity: Sequence[float] | None = None) -> Vec3:
+        params = self.params
+        p = dgm(q, params)
+        rho = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
+        J = inv3(inverse_jacobian_from_radii(p, rho))
+        pd = matvec3(J, qd)
+        c = second_order_term(rho, pd, qd)
+        pdd = matvec3(J, (qdd[0] - c[0], qdd[1] - c[1], qdd[2] - c[2]))
+        mq, mu, mP, wq, wp = self.mq, self.mu, self.mP, self.wq, self.wp
+        ff = friction_force(qd if friction_velocity is None else friction_velocity, params)
+        Jv = tmatvec3(J, (mu * qdd[0] + mP * pdd[0], mu * qdd[1] + mP * pdd[1] + wp, mu * qdd[2] + mP * pdd[2]))
+        return (
+            mq * qdd[0] + ff[0] + mu * pdd[0] + Jv[0],
+            mq * qdd[1] + ff[1] + wq + mu * pdd[1] + Jv[1],
+            mq * qdd[2] + ff[2] + mu * pdd[2] + Jv[2],
+        )
+
+
 def inverse_dynamics(
     q: Sequence[float],
     qd: Sequence[float],
@@ -201,27 +235,8 @@ def inverse_dynamics(
         Extra platform mass [kg].
     friction_velocity : sequence of 3 float, optional
         Velocity [m/s] fed to the friction model; defaults to ``qd``.
-
-    Notes
-    -----
-    Evaluated as ``Γ = m_q q̈ + F_f - G_q + μ Jᵀ q̈ + μ p̈ + Jᵀ(m_P p̈ - G_p)`` with ``p̈ = J (q̈ - c)``,
-    which is ``Jᵀ(A_p p̈ + h_p)`` written without forming A_p.
     """
-    p = dgm(q, params)
-    rho = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
-    J = inv3(inverse_jacobian_from_radii(p, rho))
-    pd = matvec3(J, qd)
-    c = second_order_term(rho, pd, qd)
-    pdd = matvec3(J, (qdd[0] - c[0], qdd[1] - c[1], qdd[2] - c[2]))
-    mq, mu, mP, wq, wp = _masses(params, load_mass)
-    ff = friction_force(qd if friction_velocity is None else friction_velocity, params)
-    v = (mu * qdd[0] + mP * pdd[0], mu * qdd[1] + mP * pdd[1] + wp, mu * qdd[2] + mP * pdd[2])
-    Jv = tmatvec3(J, v)
-    return (
-        mq * qdd[0] + ff[0] + mu * pdd[0] + Jv[0],
-        mq * qdd[1] + ff[1] + wq + mu * pdd[1] + Jv[1],
-        mq * qdd[2] + ff[2] + mu * pdd[2] + Jv[2],
-    )
+    return InverseDynamics(params, load_mass)(q, qd, qdd, friction_velocity)
 
 
 def mass_matrix(q: Sequence[float], params: RobotParameters, load_mass: float = 0.0):
