@@ -125,8 +125,11 @@ def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str]) -> 
                     f"{get_last_error_message()}")
     data = np.empty((steps + 1, len(columns)))
     for j, (index, ref) in enumerate(where):
-        values, step_numbers, _ = observer.time_series_real_samples(index, ref, from_step=0,
-                                                                      sample_count=steps + 1)
+        # libcosimpy 0.0.6 returns (times, step numbers, samples) trimmed by the count of zero step
+        # numbers, which drops one sample whenever step 0 is included: read step 0..n-1, then n
+        _, head_steps, head = observer.time_series_real_samples(index, ref, from_step=0, sample_count=steps + 1)
+        _, tail_steps, tail = observer.time_series_real_samples(index, ref, from_step=steps, sample_count=1)
+        values, step_numbers = [*head[:steps], *tail[:1]], [*head_steps[:steps], *tail_steps[:1]]
         if len(values) != steps + 1 or list(step_numbers) != list(range(steps + 1)):
             return fail(f"{columns[j]}: {len(values)} samples (steps {list(step_numbers)[:3]}...), "
                         f"expected {steps + 1}")
