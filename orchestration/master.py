@@ -8,7 +8,8 @@ order of the direct-feedthrough graph declared in the modelDescriptions, set its
 its feedthrough outputs. So the controller's output at t_k uses the plant's output at t_k: no
 sample of delay is added. ``exchange="jacobi"`` reproduces a Jacobi host (ecos, libcosim, FMPy's
 ``simulate_ssp``): read every output, then set every input, which adds one sample of delay on every
-feedthrough path.
+feedthrough path. Like those hosts, which propagate values through the initialisation, it
+exchanges in dependency order at t0 and in the Jacobi way from the first step on.
 
 Any FMI status worse than OK stops the run; every instance is terminated and freed, and the rows
 recorded so far are kept in the result together with the error.
@@ -224,14 +225,15 @@ class Master:
     def _loop(self, ports, width, recorder, t0, steps, progress) -> None:
         h = self.step_size
         cache = [0.0] * width
-        plan = self._plan(ports, cache)
+        plan = self._plan(ports, cache, self.exchange)
+        first = plan if self.exchange == "ordered" else self._plan(ports, cache, "ordered")
         steppers = [p.component.stepper() for p in ports]
         report_every = max(1, steps // 100)
         for k in range(steps + 1):
             t = t0 + k * h
             for port in ports:
                 port.component.time = t
-            for action in plan:
+            for action in (plan if k else first):
                 action()
             recorder.record(t, cache)
             if k == steps:
@@ -243,7 +245,7 @@ class Master:
         if progress is not None:
             progress(steps, steps)
 
-    def _plan(self, ports, cache) -> list:
+    def _plan(self, ports, cache, exchange: str) -> list:
         """The exchange of one communication point as a list of calls (ordered or Jacobi)."""
         def reader(comp, vrs, slots):
             read = comp.real_reader(vrs)
@@ -262,7 +264,7 @@ class Master:
                          for p in ports if p.feedthrough_vrs}
         writes_early = {id(p): writer(p.component, p.input_vrs, p.input_sources) for p in ports if p.input_vrs}
         writes_late = [writer(p.component, p.late_vrs, p.late_sources) for p in ports if p.late_vrs]
-        if self.exchange == "jacobi":
+        if exchange == "jacobi":
             return (reads_state + list(reads_through.values()) + list(writes_early.values()) + writes_late)
         plan = list(reads_state)
         for p in ports:  # topological order: inputs of a feedthrough component, then its outputs

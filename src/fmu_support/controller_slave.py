@@ -16,7 +16,7 @@ import math
 from pathlib import Path
 from typing import Any, Callable, ClassVar, Optional
 
-from orthoglide_model import RobotParameters, inverse_dynamics
+from orthoglide_model import RobotParameters
 from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
 
 from .slave import DescribedSlave
@@ -168,11 +168,7 @@ class ControllerSlave(DescribedSlave):
         if self._cache is not None:
             return self._cache
         inputs = self._inputs()
-        r, q, qd = inputs[0:3], inputs[3:6], inputs[6:9]
-        if not (self._fresh or ctrl.started):
-            forces = inverse_dynamics(q, qd, (0.0, 0.0, 0.0), ctrl.model)  # before any sample
-        else:
-            forces = ctrl.forces(q, qd, r)
+        forces = ctrl.forces(inputs[3:6], inputs[6:9], inputs[0:3])
         self._cache = forces
         return forces
 

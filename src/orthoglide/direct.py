@@ -11,7 +11,7 @@ import numpy as np
 
 from orthoglide_control.computed_torque import ComputedTorqueController
 from orthoglide_control.designs import design
-from orthoglide_model import PlantSimulator, RobotParameters, igm, inverse_dynamics
+from orthoglide_model import PlantSimulator, RobotParameters, igm
 
 from .scenarios import PAPER_UNCERTAINTY, SAMPLE_TIME, Scenario, reference_trajectory
 
@@ -30,9 +30,10 @@ def true_parameters(scenario: Scenario, nominal: RobotParameters) -> RobotParame
 def direct_loop(scenario: Scenario, stop: float, delay: int = 0, rst=None) -> tuple[np.ndarray, np.ndarray]:
     """Simulate ``scenario`` up to ``stop`` [s]; returns q [m] and the applied forces [N] per sample.
 
-    With ``delay = 1`` the plant receives the controller's previous output (at t0 the controller's
-    static compensation at its start inputs, as an FMU read before any input is set). ``rst``: the
-    outer-loop design (default: the built-in design of the scenario's controller for ``delay``).
+    With ``delay = 1`` the plant receives the controller's previous output, as in a Jacobi host,
+    except at t0, where the values are exchanged in dependency order (as those hosts do through the
+    initialisation). ``rst``: the outer-loop design (default: the built-in design of the scenario's
+    controller for ``delay``).
     """
     nominal = RobotParameters.nominal()
     traj = reference_trajectory(scenario)
@@ -42,13 +43,12 @@ def direct_loop(scenario: Scenario, stop: float, delay: int = 0, rst=None) -> tu
     rst = rst if rst is not None else design(scenario.controller, loop_delay_steps=delay)
     ctrl = ComputedTorqueController(rst, nominal, preview)
     steps = round(stop / SAMPLE_TIME)
-    L = nominal.leg_length_1
-    previous = inverse_dynamics((L, L, L), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), nominal)
+    previous = None
     qs, forces = [], []
     for k in range(steps + 1):
         r = igm(traj.position((k + preview) * SAMPLE_TIME), nominal)
         force = ctrl.forces(plant.q_meas, plant.qd_meas, r)
-        applied = previous if delay else force
+        applied = previous if delay and previous is not None else force
         qs.append(plant.q)
         forces.append(applied)
         if k == steps:

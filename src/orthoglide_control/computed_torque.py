@@ -76,10 +76,18 @@ class ComputedTorqueController:
         self._started = True
 
     def acceleration_command(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> Vec3:
-        """Outer-loop output w [m/s²] (pure)."""
+        """Outer-loop output w [m/s²] (pure).
+
+        Before the first :meth:`commit` the law is evaluated on histories at rest at the current
+        inputs, without keeping them: the histories start at the first committed sample, whenever
+        (and however often) a host reads the output before it.
+        """
         if not self._started:
-            self.start(q_meas, r_newest)
-        a = self._axes
+            a = [RstFilter(self.rst, self.preview_steps) for _ in range(3)]
+            for axis, y, r in zip(a, q_meas, r_newest):
+                axis.reset(y, r)
+        else:
+            a = self._axes
         return (a[0].output(q_meas[0], r_newest[0]), a[1].output(q_meas[1], r_newest[1]),
                 a[2].output(q_meas[2], r_newest[2]))
 

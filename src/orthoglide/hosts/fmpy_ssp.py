@@ -11,8 +11,10 @@ What FMPy 0.3 does, and what this driver does about it (docs/hosts/fmpy-ssp.md):
   ``set_parameters`` by one that applies each component's SSD-bound SSV values, every FMI type.
 - **Connections start at 0.** Every input would get 0.0 at the first step (a controller
   measuring q = 0 m). The driver starts every connector at the value its FMU reports after
-  ``fmi2ExitInitializationMode`` and applies the connections once before the first step: the
-  same single read-then-set exchange our Jacobi master does at t0, and records that t0 row.
+  ``fmi2ExitInitializationMode`` and propagates them through the feed-through paths before the
+  first step (one read-propagate-set round per component): the dependency-ordered exchange our
+  Jacobi master does at t0, as libcosim and ecos do through the initialisation. It records that
+  t0 row.
 - **Rows.** ``simulate_ssp`` labels the values after the step from t with t and accumulates the
   time; the driver labels row i with ``t0 + (i + 1)·h`` and asks for ``n - 1/2`` steps of time
   so that exactly n steps run.
@@ -128,13 +130,20 @@ def _child(ssp: str, out: str, start_time: float, step_size: float, steps: int) 
             root = root.parent
         components = find_components(root)
         if state["done"] == len(components):
-            # every FMU is initialised: start the connectors at their outputs, then one exchange
-            for c in components:
-                for connector in c.connectors:
-                    if connector.kind == "output":
-                        connector.value = sim.get_value(c, connector.name)
-            for start, end in get_connections(root):
-                end.value = start.value
+            # every FMU is initialised: start the connectors at their outputs and propagate them
+            # through the feed-through paths (one read-propagate-set round per component, as
+            # libcosim and ecos do through the initialisation; our master: ordered exchange at t0)
+            for _ in components:
+                for c in components:
+                    for connector in c.connectors:
+                        if connector.kind == "output":
+                            connector.value = sim.get_value(c, connector.name)
+                for start, end in get_connections(root):
+                    end.value = start.value
+                for c in components:
+                    for connector in c.connectors:
+                        if connector.kind == "input":
+                            sim.set_value(c, connector.name, connector.value)
             state["t0_row"] = [start_time, *[c.value for c in find_connectors(root)]]
 
     sim.set_parameters = set_parameters
