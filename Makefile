@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 CLI    := $(VENV)/bin/orthoglide
 JOBS   ?= 2
 
-.PHONY: all venv fmus test reproduce clean
+.PHONY: all venv fmus system-deps test reproduce clean
 
 all: fmus
 
@@ -23,7 +23,10 @@ venv: $(VENV)/.installed
 fmus: venv
 	$(CLI) build --out fmus
 
-test: fmus
+system-deps:
+	bash scripts/install-system-deps.sh
+
+test: fmus system-deps
 	$(PY) -m pytest -n $(JOBS) -q
 
 reproduce: fmus

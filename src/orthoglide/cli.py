@@ -1,7 +1,8 @@
 """The ``orthoglide`` command line.
 
 Sub-commands: ``build`` (the FMUs), ``design`` (the RST designs), ``run`` (one closed-loop
-scenario), ``compare`` (two result CSVs), ``campaign`` (the paper's experiments) and ``demo``.
+scenario), ``simulate`` (a system description), ``compare`` (two result CSVs), ``campaign`` (the
+paper's experiments, Monte Carlo), ``export-ssp`` and ``host-run`` (third-party hosts), ``demo``.
 Usage errors exit with code 2 and a one-line message naming the bad value; a failed simulation
 exits with 1 after writing what it recorded.
 """
@@ -129,10 +130,10 @@ def _finite(kind: str, low: float | None = None, strict: bool = False):
     return parse
 
 
-def _add_run_parser(sub) -> None:
+def add_scenario_options(p: argparse.ArgumentParser, exchange: bool = True) -> None:
+    """The scenario options shared by ``run`` and ``export-ssp`` (``exchange``: offer --exchange)."""
     from .scenarios import TRAJECTORIES
 
-    p = sub.add_parser("run", help="simulate one closed-loop scenario and write a result CSV")
     p.add_argument("--controller", default="gpc", help="ctc, gpc, rgpc or the path of an FMU with the "
                    "standard controller I/O (default: gpc)")
     p.add_argument("--trajectory", default="triangle", choices=TRAJECTORIES, help="reference figure "
@@ -149,9 +150,10 @@ def _add_run_parser(sub) -> None:
     p.add_argument("--load-time", type=_finite("s", 0.0), default=0.0, help="time of the load step [s]")
     p.add_argument("--stop-time", type=_finite("s", 0.0, strict=True), default=None,
                    help="end of the run [s] (default: end of the figure + 0.1 s)")
-    p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered",
-                   help="ordered: dependency-ordered exchange, no added delay (default); jacobi: "
-                        "reproduce a Jacobi host (one more sample of delay, delay-1 designs)")
+    if exchange:
+        p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered",
+                       help="ordered: dependency-ordered exchange, no added delay (default); jacobi: "
+                            "reproduce a Jacobi host (one more sample of delay, delay-1 designs)")
     p.add_argument("--no-uncertainty", action="store_true", help="plant = nominal model (default: the "
                    "paper-style parameter and leg-length errors)")
     p.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
@@ -160,6 +162,11 @@ def _add_run_parser(sub) -> None:
                    "keys controller, trajectory, max_acceleration, size, noise_variance, seed, load_mass, "
                    "load_time, uncertainty, stop_time, exchange, params; options given here override it")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
+
+
+def _add_run_parser(sub) -> None:
+    p = sub.add_parser("run", help="simulate one closed-loop scenario and write a result CSV")
+    add_scenario_options(p)
     p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
     p.set_defaults(func=_cmd_run)
 
@@ -222,6 +229,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_compare_parser(sub)
     _add_campaign_parser(sub)
 
+    from .host_cli import add_export_ssp_parser, add_host_run_parser
+
+    add_export_ssp_parser(sub)
+    add_host_run_parser(sub)
+
     p = sub.add_parser("demo", help="simulate the plant FMU held at the isotropic point by gravity "
                                     "compensation and write a CSV")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
@@ -232,12 +244,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
-    """Parse, with the values of ``run --scenario FILE`` as defaults that options override."""
+    """Parse, with the values of ``--scenario FILE`` (run, export-ssp) as defaults that options override."""
     args = parser.parse_args(argv)
     if getattr(args, "scenario", None):
         from .scenario_file import load_scenario_file
 
-        parser.commands.choices["run"].set_defaults(**load_scenario_file(args.scenario))
+        parser.commands.choices[args.command].set_defaults(**load_scenario_file(args.scenario))
         args = parser.parse_args(argv)
     return args
 

@@ -1,8 +1,8 @@
 """``orthoglide export-ssp`` and ``orthoglide host-run``: the FMUs in third-party hosts.
 
 Wired into :mod:`orthoglide.cli` by :func:`add_export_ssp_parser` and :func:`add_host_run_parser`.
-``export-ssp`` takes exactly the scenario options of ``run`` (copied from its parser, so they can
-never drift apart) except ``--exchange``: the target host decides it.
+``export-ssp`` takes the scenario options of ``run`` (:func:`orthoglide.cli.add_scenario_options`)
+except ``--exchange``: the target host decides it.
 """
 
 from __future__ import annotations
@@ -13,36 +13,10 @@ import sys
 __all__ = ["add_export_ssp_parser", "add_host_run_parser"]
 
 
-class _Capture:
-    """Stands in for the sub-parsers object so that ``cli._add_run_parser`` builds a parent parser."""
-
-    def __init__(self):
-        self.parsers: dict[str, argparse.ArgumentParser] = {}
-
-    def add_parser(self, name, **kwargs):
-        parser = argparse.ArgumentParser(add_help=False, conflict_handler="resolve")
-        self.parsers[name] = parser
-        return parser
-
-
-def _scenario_parent() -> argparse.ArgumentParser:
-    from .cli import _add_run_parser
-
-    capture = _Capture()
-    _add_run_parser(capture)
-    parent = capture.parsers["run"]
-    parent.set_defaults(func=None)
-    return parent
-
-
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
     from .cli import scenario_from_args
     from .ssp import HOST_EXCHANGE, export_ssp
 
-    if args.exchange not in (None, HOST_EXCHANGE[args.host]):
-        print(f"orthoglide export-ssp: error: --exchange {args.exchange} does not apply: {args.host} is a "
-              f"{HOST_EXCHANGE[args.host]} host", file=sys.stderr)
-        return 2
     args.exchange = HOST_EXCHANGE[args.host]
     scenario = scenario_from_args(args)
     path = export_ssp(scenario, args.out, host=args.host)
@@ -55,14 +29,15 @@ def add_export_ssp_parser(subparsers) -> argparse.ArgumentParser:
     """``orthoglide export-ssp``: write the SSP of a scenario for a host."""
     from .ssp import HOSTS
 
+    from .cli import add_scenario_options
+
     p = subparsers.add_parser(
-        "export-ssp", parents=[_scenario_parent()], conflict_handler="resolve",
-        help="write the scenario as an SSP 1.0 package (FMUs, parameter set, connections) for a "
-             "third-party host")
+        "export-ssp", help="write the scenario as an SSP 1.0 package (FMUs, parameter set, connections) "
+                           "for a third-party host")
+    add_scenario_options(p, exchange=False)
     p.add_argument("--host", choices=HOSTS, default="ecos",
                    help="host the SSP targets; sets the controllers' loop_delay_steps for its exchange "
                         "scheme (all supported hosts are Jacobi: 1) (default: ecos)")
-    p.add_argument("--exchange", default=None, help=argparse.SUPPRESS)
     p.add_argument("--out", required=True, help="the .ssp file to write")
     p.set_defaults(func=_cmd_export_ssp)
     return p
