@@ -51,6 +51,8 @@ class DescribedSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._failure: Optional[str] = None
+        self._in_initialization = False
+        self._parameters_changed = False
         self.description = self.DESCRIPTION
         self.version = "0.1.0"
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=self.STOP_TIME,
@@ -60,6 +62,8 @@ class DescribedSlave(Fmi2Slave):
             if getter is not None:
                 getter = self.safe_output(getter)
             setter = self.input_setter(var.name) if var.kind == "input" else None
+            if var.kind == "parameter":
+                setter = self._parameter_setter(var.name)
             if getter is None:
                 setattr(self, var.name, var.start)
             self.register_variable(self._pythonfmu_variable(var, getter, setter))
@@ -86,17 +90,32 @@ class DescribedSlave(Fmi2Slave):
     # raise: a failure is logged as fmi2Error and reported by the next do_step as fmi2Discard.
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
-        # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros.
-        # A failure is reported by exit_initialization_mode, after the host's last parameter change.
+        # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros;
+        # a parameter set in Initialization Mode (ecos applies its parameter set there) rebuilds it
+        # before the next read. A failure is reported by exit_initialization_mode.
+        self._in_initialization = True
         self._initialize()
 
     def exit_initialization_mode(self):
+        self._in_initialization = False
         message = self._initialize()
         if message:
             self.fail(message)
 
+    def _parameter_setter(self, name: str) -> Callable[[Any], None]:
+        def setter(value):
+            setattr(self, name, value)
+            self._parameters_changed = True
+        return setter
+
+    def _refresh_in_initialization(self) -> None:
+        if self._in_initialization and self._parameters_changed:
+            self._parameters_changed = False
+            self._initialize()
+
     def _initialize(self) -> Optional[str]:
         """Check the build and the parameters and build the model; the error message or None."""
+        self._parameters_changed = False
         try:
             message = check_same_build(self.resources)
             if message is None:
@@ -147,6 +166,7 @@ class DescribedSlave(Fmi2Slave):
         self._guarded("fmi2SetString", super().set_string, vrs, values)
 
     def get_real(self, vrs):
+        self._refresh_in_initialization()
         return self._guarded("fmi2GetReal", super().get_real, vrs) or [math.nan] * len(vrs)
 
     def get_integer(self, vrs):

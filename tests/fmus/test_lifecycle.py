@@ -104,3 +104,20 @@ def test_setting_an_output_is_refused_without_crashing_the_host(fmu_dir):
         comp.set_value("force_2", 1.0)  # illegal for an output: logged, ignored
         assert any("fmi2SetReal of ['force_2'] refused" in m for m in comp.log)
         assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
+
+
+def test_outputs_in_initialization_mode_follow_the_parameters(fmu_dir):
+    """ecos sets its parameter set after fmi2EnterInitializationMode and then propagates the outputs
+    it reads: they must already be the initial values for those parameters."""
+    with FmuComponent("plant", fmu_dir / "OrthoglidePlant.fmu") as plant:
+        plant.instantiate()
+        plant._slave.setupExperiment(startTime=0.0)
+        plant._slave.enterInitializationMode()
+        plant._initialized = True
+        vrs = plant.value_references(["q_1", "x", "q_meas_2"])
+        assert plant.get_real(vrs)[:2] == [L, 0.0]  # defaults: the isotropic point
+        plant.set_parameters({"initial_x": 0.02, "leg_length_error_1": 1e-4, "seed": 5})
+        during = plant.get_real(vrs)
+        plant._slave.exitInitializationMode()
+        after = plant.get_real(vrs)
+    assert during == after and after[1] == 0.02

@@ -44,33 +44,3 @@ def host_cases(fmu_dir, tmp_path_factory):
         run_scenario(scenario.replace(exchange="jacobi"), reference)
         cases[controller] = (ssp, reference)
     return cases
-
-
-def fmu_outputs_valid_in_initialization_mode(fmu_dir: Path) -> tuple[bool, str]:
-    """Do the plant's outputs read in initialisation mode equal those after it?
-
-    ecos and libcosim exchange values in initialisation mode (FMI 2.0 allows reading outputs
-    there); the controller then starts from whatever the plant reported.
-    """
-    from orchestration import FmuComponent
-
-    scenario = short_scenario("gpc", fmu_dir, exchange="jacobi")
-    from orthoglide.scenarios import build_system
-
-    spec, _ = build_system(scenario)
-    plant = spec.component("plant")
-    with FmuComponent("plant", plant.path) as fmu:
-        fmu.instantiate()
-        fmu.set_parameters(plant.parameters)
-        fmu._slave.setupExperiment(startTime=0.0)
-        fmu._slave.enterInitializationMode()
-        vrs = fmu.value_references(["q_1", "q_meas_1"])
-        during = fmu.get_real(vrs)
-        fmu._slave.exitInitializationMode()
-        fmu._initialized = True
-        after = fmu.get_real(vrs)
-    if during != after:
-        return False, (f"OrthoglidePlant reports q_1, q_meas_1 = {during} in initialisation mode but {after} "
-                       "after it; ecos/libcosim feed those values to the controller, which starts its RST "
-                       "histories from them")
-    return True, ""

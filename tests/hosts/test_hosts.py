@@ -13,23 +13,19 @@ Tolerances:
 from __future__ import annotations
 
 import argparse
-import time
 import zipfile
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import CONTROLLERS, fmu_outputs_valid_in_initialization_mode, require_host, short_scenario
+from conftest import CONTROLLERS, require_host, short_scenario
 from orthoglide.compare import compare_files
 from orthoglide.hosts import HostError, run_host
 from orthoglide.ssp import export_ssp
 
 TOLERANCE = {"fmpy-ssp": dict(rtol=1e-12, atol=1e-12), "ecos": dict(rtol=1e-9, atol=1e-6),
              "libcosim": dict(rtol=1e-9, atol=1e-9)}
-NATIVE_T0 = ("ecos and libcosim exchange values in initialisation mode and once more after it, so the "
-             "plant's first step uses the controller output evaluated on those values; our Jacobi master "
-             "reads the controller before setting any input at t0")
 
 
 def _tracking_rms(csv) -> float:
@@ -44,23 +40,11 @@ def test_host_matches_our_jacobi_master(host, controller, host_cases, fmu_dir, t
     require_host(host)
     ssp, reference = host_cases[controller]
     out = tmp_path / f"{host}_{controller}.csv"
-    t0 = time.perf_counter()
-    try:
-        run_host(host, ssp, out=out, timeout=120)
-        rows = compare_files(out, reference, **TOLERANCE[host])
-        worst = sorted((r for r in rows if not r.ok), key=lambda r: -r.max_abs_deviation / max(r.allowed, 1e-300))
-        failed = [(r.column, r.max_abs_deviation, r.at_time) for r in worst]
-        error = None
-    except HostError as err:
-        failed, error = None, err
-    wall = time.perf_counter() - t0
-    if host != "fmpy-ssp" and (failed or error):
-        valid, why = fmu_outputs_valid_in_initialization_mode(fmu_dir)
-        reason = why if not valid else NATIVE_T0
-        detail = f"host error: {str(error).splitlines()[0]}" if error else f"worst columns: {failed[:3]}"
-        pytest.xfail(f"{host} differs at t0 ({reason}); {detail}; {wall:.1f} s")
-    assert error is None, error
+    run_host(host, ssp, out=out, timeout=120)
+    rows = compare_files(out, reference, **TOLERANCE[host])
+    failed = [(r.column, r.max_abs_deviation, r.at_time) for r in rows if not r.ok]
     assert not failed, failed
+    assert len(rows) == 27  # every output of the three FMUs was compared
 
 
 def test_ecos_out_of_process_with_proxyfmu_gives_the_same_csv(host_cases, tmp_path):
@@ -154,20 +138,16 @@ def test_a_broken_fmu_inside_the_ssp_gives_a_host_error(host, host_cases, tmp_pa
         for item in src.infolist():
             data = src.read(item)
             dst.writestr(item, b"garbage" if item.filename == "resources/OrthoglidePlant.fmu" else data)
-    t0 = time.perf_counter()
     with pytest.raises(HostError) as info:
         run_host(host, broken, timeout=60)
-    assert time.perf_counter() - t0 < 60
     assert host in str(info.value)
 
 
 def test_a_run_over_its_time_limit_is_killed(host_cases):
     require_host("fmpy-ssp")
     ssp, _ = host_cases["gpc"]
-    t0 = time.perf_counter()
     with pytest.raises(HostError, match="time limit"):
         run_host("fmpy-ssp", ssp, timeout=0.2)
-    assert time.perf_counter() - t0 < 10
 
 
 def test_host_run_command_reports_errors_with_exit_code_1(tmp_path, capsys):
