@@ -53,6 +53,7 @@ class DescribedSlave(Fmi2Slave):
         self._failure: Optional[str] = None
         self._in_initialization = False
         self._parameters_changed = False
+        self._model_ready = False
         self.description = self.DESCRIPTION
         self.version = "0.1.0"
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=self.STOP_TIME,
@@ -67,6 +68,11 @@ class DescribedSlave(Fmi2Slave):
             if getter is None:
                 setattr(self, var.name, var.start)
             self.register_variable(self._pythonfmu_variable(var, getter, setter))
+        # value reference -> getter/setter of the Real variables: the hot path of fmi2Get/SetReal
+        # (a KeyError for a wrong reference or a variable without setter is refused by _guarded)
+        self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
+        self._real_setters = {vr: v.setter for vr, v in self.vars.items()
+                              if isinstance(v, Real) and v.setter is not None}
 
     # -- hooks for subclasses ------------------------------------------------------------------
     def output_getter(self, name: str) -> Optional[Callable[[], Any]]:
@@ -98,6 +104,8 @@ class DescribedSlave(Fmi2Slave):
 
     def exit_initialization_mode(self):
         self._in_initialization = False
+        if self._model_ready and not self._parameters_changed:
+            return  # built in Initialization Mode from the same parameters
         message = self._initialize()
         if message:
             self.fail(message)
@@ -116,6 +124,7 @@ class DescribedSlave(Fmi2Slave):
     def _initialize(self) -> Optional[str]:
         """Check the build and the parameters and build the model; the error message or None."""
         self._parameters_changed = False
+        self._model_ready = False
         try:
             message = check_same_build(self.resources)
             if message is None:
@@ -126,6 +135,7 @@ class DescribedSlave(Fmi2Slave):
             message = f"{self.__class__.__name__} '{self.instance_name}': {err}"
         except Exception as err:  # a bug must not crash the host either
             message = f"{self.__class__.__name__} '{self.instance_name}': internal error {err!r}"
+        self._model_ready = message is None
         return message
 
     def do_step(self, current_time: float, step_size: float) -> bool:
@@ -153,8 +163,17 @@ class DescribedSlave(Fmi2Slave):
                      f"{err or type(err).__name__}", Fmi2Status.error)
             return None
 
+    def _fast_set_real(self, vrs, values):
+        setters = self._real_setters
+        for vr, value in zip(vrs, values):
+            setters[vr](value)
+
+    def _fast_get_real(self, vrs):
+        getters = self._real_getters
+        return [float(getters[vr]()) for vr in vrs]
+
     def set_real(self, vrs, values):
-        self._guarded("fmi2SetReal", super().set_real, vrs, values)
+        self._guarded("fmi2SetReal", self._fast_set_real, vrs, values)
 
     def set_integer(self, vrs, values):
         self._guarded("fmi2SetInteger", super().set_integer, vrs, values)
@@ -166,8 +185,9 @@ class DescribedSlave(Fmi2Slave):
         self._guarded("fmi2SetString", super().set_string, vrs, values)
 
     def get_real(self, vrs):
-        self._refresh_in_initialization()
-        return self._guarded("fmi2GetReal", super().get_real, vrs) or [math.nan] * len(vrs)
+        if self._in_initialization:
+            self._refresh_in_initialization()
+        return self._guarded("fmi2GetReal", self._fast_get_real, vrs) or [math.nan] * len(vrs)
 
     def get_integer(self, vrs):
         return self._guarded("fmi2GetInteger", super().get_integer, vrs) or [0] * len(vrs)
