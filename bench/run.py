@@ -103,12 +103,34 @@ def optional_parts() -> dict:
                                  workers=2, progress=False)
     out["montecarlo_2_workers"] = {"runs": outcome.runs, "wall_s": outcome.wall_time_s,
                                    "runs_per_second": outcome.runs_per_second}
-    try:
-        from orthoglide.hosts.bench import benchmark_hosts  # type: ignore
-    except ImportError:
-        out["hosts"] = "not measured: orthoglide.hosts.bench.benchmark_hosts not available"
-    else:
-        out["hosts"] = benchmark_hosts(str(ROOT / "fmus"))
+    out["hosts"] = hosts_against_master()
+    return out
+
+
+def hosts_against_master() -> dict:
+    """Wall time of the same SSP (GPC, triangle 1 m/s²) in ecos and libcosim vs our Jacobi master.
+
+    Each host runs as a subprocess (its start-up included), our master in this process (FMU loading
+    included); all on one process, so this compares whole runs, not loops.
+    """
+    import tempfile
+
+    from orchestration import Master
+    from orthoglide.hosts import host_available, run_host
+    from orthoglide.scenarios import Scenario, build_system
+    from orthoglide.ssp import export_ssp
+
+    sc = Scenario(controller="gpc", trajectory="triangle", max_acceleration=1.0, exchange="jacobi",
+                  fmu_dir=str(ROOT / "fmus"))
+    spec, stop = build_system(sc)
+    master = Master(spec, 2.5e-3, exchange="jacobi")
+    out = {"simulated_s": stop, "our_master_s": _best(lambda: master.run(stop), 3)}
+    with tempfile.TemporaryDirectory() as tmp:
+        ssp = export_ssp(sc, Path(tmp) / "gpc.ssp", host="ecos")
+        for host in ("ecos", "libcosim"):
+            ok, reason = host_available(host)
+            out[f"{host}_s"] = (min(run_host(host, ssp).wall_time_s for _ in range(3)) if ok
+                                else f"not measured: {reason}")
     return out
 
 
