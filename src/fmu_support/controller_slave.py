@@ -19,12 +19,12 @@ from typing import Any, Callable, ClassVar, Optional
 from orthoglide_model import RobotParameters
 from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
 
+from .robot_parameters import model_parameter_vars, robot_parameters
 from .slave import DescribedSlave
 from .variables import Var
 
 __all__ = ["ControllerSlave", "CONTROLLER_INPUTS", "CONTROLLER_OUTPUTS"]
 
-_NOMINAL = RobotParameters.nominal()
 L0 = NOMINAL_LEG_LENGTH
 
 
@@ -55,23 +55,7 @@ PARAMETERS = (
         max=1e5),
     Var("rst_file", "parameter", "Optional JSON file of an RST design (orthoglide design --json); empty: "
         "the built-in design for loop_delay_steps", None, "", type="string"),
-    Var("leg_length", "parameter", "Nominal leg length L of the inner-loop model [m]", "m", L0, min=0.0,
-        max=2.0),
-    Var("platform_mass", "parameter", "Nominal platform + tool mass [kg]", "kg", _NOMINAL.platform_mass,
-        min=0.0, max=100.0),
-    Var("carriage_mass", "parameter", "Nominal carriage mass per axis [kg]", "kg", _NOMINAL.carriage_mass,
-        min=0.0, max=100.0),
-    Var("rotor_mass", "parameter", "Nominal reflected rotor + screw mass per axis [kg]", "kg",
-        _NOMINAL.rotor_mass, min=0.0, max=100.0),
-    Var("leg_mass", "parameter", "Nominal mass of one leg [kg]", "kg", _NOMINAL.leg_mass, min=0.0, max=100.0),
-    Var("viscous_friction", "parameter", "Identified viscous friction estimate f_v [N.s/m]", "N.s/m",
-        _NOMINAL.viscous_friction, min=0.0, max=1e4),
-    Var("coulomb_friction", "parameter", "Identified Coulomb friction estimate f_c [N]", "N",
-        _NOMINAL.coulomb_friction, min=0.0, max=1e3),
-    Var("friction_velocity", "parameter", "Smoothing velocity v_eps of the friction estimate [m/s]", "m/s",
-        _NOMINAL.friction_velocity, min=1e-6, max=1.0),
-    Var("gravity", "parameter", "Gravitational acceleration g of the model, along -y [m/s2]", "m/s2",
-        _NOMINAL.gravity, min=0.0, max=20.0),
+    *model_parameter_vars("Inner-loop model (nominal; frictions: the identified estimate):"),
 )
 
 
@@ -112,12 +96,7 @@ class ControllerSlave(DescribedSlave):
 
     # -- model ---------------------------------------------------------------------------------
     def nominal_model(self) -> RobotParameters:
-        return RobotParameters(
-            leg_length_1=self.leg_length, leg_length_2=self.leg_length, leg_length_3=self.leg_length,
-            platform_mass=self.platform_mass, carriage_mass=self.carriage_mass, rotor_mass=self.rotor_mass,
-            leg_mass=self.leg_mass, viscous_friction=self.viscous_friction,
-            coulomb_friction=self.coulomb_friction, friction_velocity=self.friction_velocity,
-            gravity=self.gravity)
+        return robot_parameters(self)
 
     def load_rst(self):
         from orthoglide_control.designs import load_design

@@ -8,14 +8,15 @@ the state only (no direct feedthrough).
 from __future__ import annotations
 
 from fmu_support import DescribedSlave, Var
+from fmu_support.robot_parameters import model_parameter_vars, robot_parameters
 from fmu_support.workarounds import hold_script_namespace
 from orthoglide_model import PlantSimulator, RobotParameters
-from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
 
 hold_script_namespace(globals())  # runs at every instantiation: see fmu_support.workarounds
 
-_NOMINAL = RobotParameters.nominal()
 _REL = dict(unit="1", min=-0.9, max=1.0)
+_WITH_ERRORS = ("platform_mass", "carriage_mass", "rotor_mass", "leg_mass", "viscous_friction",
+                "coulomb_friction")
 
 
 def _vector(prefix: str, kind: str, what: str, unit: str, **extra) -> tuple[Var, ...]:
@@ -35,29 +36,11 @@ VARIABLES = (
     Var("initial_x", "parameter", "Initial platform position x (at rest) [m]", "m", 0.0, min=-0.2, max=0.2),
     Var("initial_y", "parameter", "Initial platform position y (at rest) [m]", "m", 0.0, min=-0.2, max=0.2),
     Var("initial_z", "parameter", "Initial platform position z (at rest) [m]", "m", 0.0, min=-0.2, max=0.2),
-    Var("leg_length", "parameter", "Nominal parallelogram leg length L [m]", "m", NOMINAL_LEG_LENGTH,
-        min=0.0, max=2.0),
+    *model_parameter_vars("Nominal"),
     *(Var(f"leg_length_error_{i}", "parameter", f"Absolute error of leg {i}'s length (true = L + error) [m]",
           "m", 0.0, min=-0.01, max=0.01) for i in (1, 2, 3)),
-    Var("platform_mass", "parameter", "Nominal platform + tool mass m_p [kg]", "kg", _NOMINAL.platform_mass,
-        min=0.0, max=100.0),
-    Var("carriage_mass", "parameter", "Nominal carriage mass per axis [kg]", "kg", _NOMINAL.carriage_mass,
-        min=0.0, max=100.0),
-    Var("rotor_mass", "parameter", "Nominal rotor + screw inertia reflected to the axis [kg]", "kg",
-        _NOMINAL.rotor_mass, min=0.0, max=100.0),
-    Var("leg_mass", "parameter", "Nominal mass of one leg m_l [kg]", "kg", _NOMINAL.leg_mass, min=0.0, max=100.0),
-    Var("viscous_friction", "parameter", "Nominal viscous actuator friction f_v [N.s/m]", "N.s/m",
-        _NOMINAL.viscous_friction, min=0.0, max=1e4),
-    Var("coulomb_friction", "parameter", "Nominal Coulomb actuator friction f_c [N]", "N",
-        _NOMINAL.coulomb_friction, min=0.0, max=1e3),
-    Var("friction_velocity", "parameter", "Smoothing velocity v_eps of f_c tanh(qd/v_eps) [m/s]", "m/s",
-        _NOMINAL.friction_velocity, min=1e-6, max=1.0),
     *(Var(f"{name}_error", "parameter", f"Relative error of {name} (true = nominal (1 + error)) [1]", **_REL,
-          start=0.0)
-      for name in ("platform_mass", "carriage_mass", "rotor_mass", "leg_mass", "viscous_friction",
-                   "coulomb_friction")),
-    Var("gravity", "parameter", "Gravitational acceleration g, along -y [m/s2]", "m/s2", _NOMINAL.gravity,
-        min=0.0, max=20.0),
+          start=0.0) for name in _WITH_ERRORS),
     Var("position_noise_variance", "parameter", "Variance of the position sensor noise [m2]", "m2", 1e-9,
         min=0.0, max=1e-2),
     Var("velocity_noise_variance", "parameter", "Variance of the velocity sensor noise [m2/s2]", "m2/s2",
@@ -88,15 +71,8 @@ class OrthoglidePlant(DescribedSlave):
 
     def true_parameters(self) -> RobotParameters:
         """The robot simulated: nominal parameters with the relative and absolute errors applied."""
-        nominal = RobotParameters(
-            leg_length_1=self.leg_length, leg_length_2=self.leg_length, leg_length_3=self.leg_length,
-            platform_mass=self.platform_mass, carriage_mass=self.carriage_mass, rotor_mass=self.rotor_mass,
-            leg_mass=self.leg_mass, viscous_friction=self.viscous_friction,
-            coulomb_friction=self.coulomb_friction, friction_velocity=self.friction_velocity,
-            gravity=self.gravity)
-        relative = {name: getattr(self, f"{name}_error") for name in
-                    ("platform_mass", "carriage_mass", "rotor_mass", "leg_mass", "viscous_friction",
-                     "coulomb_friction")}
+        nominal = robot_parameters(self)
+        relative = {name: getattr(self, f"{name}_error") for name in _WITH_ERRORS}
         absolute = {f"leg_length_{i}": getattr(self, f"leg_length_error_{i}") for i in (1, 2, 3)}
         return nominal.perturbed(relative=relative, absolute=absolute)
 
