@@ -5,7 +5,6 @@ call and the simulation time, and the FMU's log kept for the message.
 
 from __future__ import annotations
 
-import math
 import shutil
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence

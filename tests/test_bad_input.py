@@ -6,7 +6,6 @@ one-line message naming the value (no traceback).
 """
 
 import json
-import shutil
 
 import pandas as pd
 import pytest

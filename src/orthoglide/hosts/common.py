@@ -12,6 +12,8 @@ sets both (DESIGN.md §4).
 
 from __future__ import annotations
 
+import math
+
 import os
 import signal
 import site
@@ -27,7 +29,7 @@ import numpy as np
 
 from orchestration import write_result
 
-__all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "run_process",
+__all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "run_process", "read_system",
            "write_host_result", "DEFAULT_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 600.0  # [s] wall-clock limit of one host run
@@ -166,3 +168,27 @@ def check_columns(host: str, wanted: Sequence[str], available: Sequence[str], lo
     if missing:
         raise HostError(host, f"the host's result lacks column(s) {missing[:6]}"
                         f"{' ...' if len(missing) > 6 else ''}", log)
+
+
+def read_system(host: str, ssp, stop_time: float | None):
+    """The SSP's system and its grid (step h [s], stop time [s], number of steps) for ``host``.
+
+    Raises
+    ------
+    HostError
+        An unreadable SSP, no step size, or a stop time that is not a whole number of steps.
+    """
+    from ..ssp import SspError, read_ssp
+
+    try:
+        system = read_ssp(ssp)
+    except SspError as err:
+        raise HostError(host, str(err)) from None
+    h = system.step_size
+    stop = system.stop_time if stop_time is None else float(stop_time)
+    if not (math.isfinite(h) and h > 0):
+        raise HostError(host, f"{ssp}: no step size in the SSD (osp:FixedStepAlgorithm baseStepSize)")
+    steps = round((stop - system.start_time) / h)
+    if steps < 1 or abs(system.start_time + steps * h - stop) > 1e-9 * max(1.0, stop):
+        raise HostError(host, f"stop time {stop!r} s is not a positive multiple of the step size {h} s")
+    return system, h, stop, steps

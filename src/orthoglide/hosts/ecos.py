@@ -22,7 +22,6 @@ Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
 import stat
@@ -32,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..ssp import SspError, read_ssp
-from .common import DEFAULT_TIMEOUT, HostError, HostRun, check_columns, native_environment, run_process
+
+from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, native_environment, run_process
 
 __all__ = ["run", "available", "binaries", "proxy_source", "HOST", "MIN_STEPS"]
 
@@ -131,17 +130,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         proxy: bool = False, remote: str | None = None) -> HostRun:
     """Simulate ``ssp`` with ``ecos simulate``; ``proxy``: every FMU in its own proxyfmu process."""
     ssp = Path(ssp).resolve()
-    try:
-        system = read_ssp(ssp)
-    except SspError as err:
-        raise HostError(HOST, str(err)) from None
-    h = system.step_size
-    stop = system.stop_time if stop_time is None else float(stop_time)
-    if not (math.isfinite(h) and h > 0):
-        raise HostError(HOST, f"{ssp}: no step size in the SSD (osp:FixedStepAlgorithm baseStepSize)")
-    steps = round((stop - system.start_time) / h)
-    if steps < 1 or abs(system.start_time + steps * h - stop) > 1e-9 * max(1.0, stop):
-        raise HostError(HOST, f"stop time {stop!r} s is not a positive multiple of the step size {h} s")
+    system, h, stop, steps = read_system(HOST, ssp, stop_time)
     ecos, proxyfmu = binaries()
     run_steps = max(steps, MIN_STEPS)
     notes = ["Jacobi exchange (ecos fixed_step_algorithm)",

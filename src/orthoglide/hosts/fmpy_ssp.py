@@ -25,16 +25,14 @@ down; the timeout kills it).
 
 from __future__ import annotations
 
-import json
-import math
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ..ssp import SspError, read_ssp
-from .common import DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
+
+from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
 
 __all__ = ["run", "available", "HOST"]
 
@@ -54,17 +52,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     """Simulate ``ssp`` with FMPy's ``simulate_ssp`` on its default experiment; return our columns."""
     if proxy:
         raise HostError(HOST, "--proxy is only available with --host ecos (FMPy has no out-of-process mode)")
-    try:
-        system = read_ssp(ssp)
-    except SspError as err:
-        raise HostError(HOST, str(err)) from None
-    h = system.step_size
-    stop = system.stop_time if stop_time is None else float(stop_time)
-    if not (math.isfinite(h) and h > 0):
-        raise HostError(HOST, f"{ssp}: no step size in the SSD (osp:FixedStepAlgorithm baseStepSize)")
-    steps = round((stop - system.start_time) / h)
-    if steps < 1 or abs(system.start_time + steps * h - stop) > 1e-9 * max(1.0, stop):
-        raise HostError(HOST, f"stop time {stop!r} s is not a positive multiple of the step size {h} s")
+    system, h, stop, steps = read_system(HOST, ssp, stop_time)
     with tempfile.TemporaryDirectory(prefix="orthoglide-fmpy-ssp-") as tmp:
         result = Path(tmp) / "result.npz"
         command = [sys.executable, "-m", "orthoglide.hosts.fmpy_ssp", str(Path(ssp).resolve()), str(result),

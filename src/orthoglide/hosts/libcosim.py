@@ -15,15 +15,14 @@ a time-series observer and runs the fixed-step algorithm. Quirks (docs/hosts/lib
 
 from __future__ import annotations
 
-import math
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ..ssp import SspError, read_ssp
-from .common import DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
+
+from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
 
 __all__ = ["run", "available", "HOST", "NANOSECONDS"]
 
@@ -46,17 +45,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         raise HostError(HOST, "--proxy is only available with --host ecos (use libcosim's proxyfmu "
                         "URIs in an OSP configuration instead)")
     ssp = Path(ssp).resolve()
-    try:
-        system = read_ssp(ssp)
-    except SspError as err:
-        raise HostError(HOST, str(err)) from None
-    h = system.step_size
-    stop = system.stop_time if stop_time is None else float(stop_time)
-    if not (math.isfinite(h) and h > 0):
-        raise HostError(HOST, f"{ssp}: no step size in the SSD (osp:FixedStepAlgorithm baseStepSize)")
-    steps = round((stop - system.start_time) / h)
-    if steps < 1 or abs(system.start_time + steps * h - stop) > 1e-9 * max(1.0, stop):
-        raise HostError(HOST, f"stop time {stop!r} s is not a positive multiple of the step size {h} s")
+    system, h, stop, steps = read_system(HOST, ssp, stop_time)
     step_ns = round(h * NANOSECONDS)
     if abs(step_ns / NANOSECONDS - h) > 1e-15:
         raise HostError(HOST, f"step size {h!r} s is not a whole number of nanoseconds")
