@@ -54,7 +54,7 @@ CASES = [
      "platform_mass = -1.0 kg is outside the allowed range [0.0, 100.0] kg"),
     ("negative mass of the nominal model", RUN + ["--param", "controller.leg_mass=-0.5"], 2,
      "leg_mass = -0.5 kg is outside the allowed range"),
-    ("negative noise variance", ["run", "--noise-variance=-1e-9"], 2, "-1e-09 must be >= 0.0 (m²)"),
+    ("negative noise variance", ["run", "--noise-variance=-1e-9"], 2, "--noise-variance = '-1e-9' must be a finite number >= 0 [m²]"),
     ("negative variance as FMU parameter", RUN + ["--param", "plant.velocity_noise_variance=-1"], 2,
      "velocity_noise_variance = -1.0 m2/s2 is outside the allowed range"),
     ("unknown controller", RUN + ["--controller", "pid"], 2,
@@ -94,7 +94,7 @@ CASES = [
      "a_file is not writable: a file is in the way"),
     ("output folder not writable (campaign)", ["campaign", "paper", "--out", "{d}/a_file/paper"], 2,
      "is not writable: a file is in the way"),
-    ("campaign jobs zero", ["campaign", "paper", "--jobs", "0", "--out", "{d}/c0"], 2, "jobs = 0 must be"),
+    ("campaign jobs zero", ["campaign", "paper", "--jobs", "0", "--out", "{d}/c0"], 2, "--jobs = 0 must be an integer >= 1"),
 ]
 
 

@@ -10,8 +10,9 @@ exits with 1 after writing what it recorded.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
+
+from .argtypes import integer, number
 
 __all__ = ["main", "build_parser"]
 
@@ -116,20 +117,6 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     return 0
 
 
-def _finite(kind: str, low: float | None = None, strict: bool = False):
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{text!r} must be finite ({kind})")
-        if low is not None and (value <= low if strict else value < low):
-            raise argparse.ArgumentTypeError(f"{value!r} must be {'>' if strict else '>='} {low} ({kind})")
-        return value
-    return parse
-
-
 def add_scenario_options(p: argparse.ArgumentParser, exchange: bool = True) -> None:
     """The scenario options shared by ``run`` and ``export-ssp`` (``exchange``: offer --exchange)."""
     from .scenarios import TRAJECTORIES
@@ -138,17 +125,17 @@ def add_scenario_options(p: argparse.ArgumentParser, exchange: bool = True) -> N
                    "standard controller I/O (default: gpc)")
     p.add_argument("--trajectory", default="triangle", choices=TRAJECTORIES, help="reference figure "
                    "(default: triangle)")
-    p.add_argument("--max-acceleration", type=_finite("m/s²", 0.0, strict=True), default=1.0,
+    p.add_argument("--max-acceleration", type=number("--max-acceleration", "m/s²", 0.0, strict=True), default=1.0,
                    help="peak platform acceleration of the figure [m/s²] (default: 1)")
-    p.add_argument("--size", type=_finite("m", 0.0, strict=True), default=0.05,
+    p.add_argument("--size", type=number("--size", "m", 0.0, strict=True), default=0.05,
                    help="triangle edge / circle diameter [m] (default: 0.05)")
-    p.add_argument("--noise-variance", type=_finite("m²", 0.0), default=1e-9,
+    p.add_argument("--noise-variance", type=number("--noise-variance", "m²", 0.0), default=1e-9,
                    help="position-sensor noise variance [m²] (default: 1e-9, the paper's)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (default: 0)")
-    p.add_argument("--load-mass", type=_finite("kg", 0.0), default=0.0,
+    p.add_argument("--seed", type=integer("--seed", 0), default=0, help="seed of the sensor noise (default: 0)")
+    p.add_argument("--load-mass", type=number("--load-mass", "kg", 0.0), default=0.0,
                    help="step load on the platform [kg] (default: 0, none)")
-    p.add_argument("--load-time", type=_finite("s", 0.0), default=0.0, help="time of the load step [s]")
-    p.add_argument("--stop-time", type=_finite("s", 0.0, strict=True), default=None,
+    p.add_argument("--load-time", type=number("--load-time", "s", 0.0), default=0.0, help="time of the load step [s]")
+    p.add_argument("--stop-time", type=number("--stop-time", "s", 0.0, strict=True), default=None,
                    help="end of the run [s] (default: end of the figure + 0.1 s)")
     if exchange:
         p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered",
@@ -173,8 +160,8 @@ def _add_run_parser(sub) -> None:
     p = sub.add_parser("simulate", help="co-simulate a system description (JSON: components with FMU "
                        "paths and parameters, connections 'a.x -> b.y') with the FMPy master")
     p.add_argument("system", help="system description (JSON)")
-    p.add_argument("--stop-time", type=_finite("s", 0.0, strict=True), required=True, help="end time [s]")
-    p.add_argument("--step-size", type=_finite("s", 0.0, strict=True), default=2.5e-3,
+    p.add_argument("--stop-time", type=number("--stop-time", "s", 0.0, strict=True), required=True, help="end time [s]")
+    p.add_argument("--step-size", type=number("--step-size", "s", 0.0, strict=True), default=2.5e-3,
                    help="communication step [s] (default: 2.5e-3, the controllers' sample time)")
     p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered", help="data exchange")
     p.add_argument("--fmus", default="fmus", help="folder with manifest.json for the side-car (default: fmus)")
@@ -188,11 +175,11 @@ def _add_compare_parser(sub) -> None:
     p.add_argument("result")
     p.add_argument("reference")
     p.add_argument("--columns", nargs="+", help="columns to compare (default: all of the reference)")
-    p.add_argument("--rtol", type=_finite("relative", 0.0), default=1e-6, help="relative tolerance (1e-6)")
-    p.add_argument("--atol", type=_finite("column unit", 0.0), default=1e-9,
+    p.add_argument("--rtol", type=number("--rtol", "", 0.0), default=1e-6, help="relative tolerance (1e-6)")
+    p.add_argument("--atol", type=number("--atol", "", 0.0), default=1e-9,
                    help="absolute tolerance in each column's unit (1e-9)")
     p.add_argument("--tube-dx", type=int, default=1, help="FMPy tube width in samples (1)")
-    p.add_argument("--tube-dy", type=_finite("fraction of range", 0.0), default=None,
+    p.add_argument("--tube-dy", type=number("--tube-dy", "", 0.0), default=None,
                    help="FMPy tube height as a fraction of the reference's range (default: rtol)")
     p.set_defaults(func=_cmd_compare)
 
@@ -204,7 +191,8 @@ def _add_campaign_parser(sub) -> None:
     p.add_argument("kind", choices=("paper", "montecarlo"), help="paper: the experiments of the paper (§5-6); "
                    "montecarlo: every controller over N drawn plants on Dask")
     p.add_argument("--out", default=None, help="output folder (default: results/paper or results/montecarlo)")
-    p.add_argument("--jobs", type=int, default=2, help="parallel processes of the paper campaign (default: 2)")
+    p.add_argument("--jobs", type=integer("--jobs", 1), default=2,
+                   help="parallel processes of the paper campaign (default: 2)")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
     p.add_argument("--quick", action="store_true", help="paper: a reduced campaign (accelerations 1 and 5 "
                    "only) to check the pipeline")
@@ -222,7 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="*", help="model identifiers to build (default: all)")
     p.set_defaults(func=_cmd_build)
 
-    from orthoglide_control.design_cli import add_design_parser
+    from .design_cli import add_design_parser
 
     add_design_parser(sub)
     _add_run_parser(sub)

@@ -50,6 +50,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from .argtypes import integer, number
+
 __all__ = [
     "PARAMETER_RANGES",
     "METRICS",
@@ -755,50 +757,26 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
 
 
 # -- command line ----------------------------------------------------------------------------------
-def _int_arg(name: str, low: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} = {text!r} is not an integer") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{name} = {value} must be an integer >= {low}")
-        return value
-    return parse
-
-
-def _float_arg(name: str):
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} = {text!r} is not a number") from None
-        if not (math.isfinite(value) and value > 0):
-            raise argparse.ArgumentTypeError(f"{name} = {text!r} must be a finite number > 0")
-        return value
-    return parse
-
-
 def add_montecarlo_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``campaign montecarlo`` to the ``campaign`` parser (which has --out, --fmus)."""
     from .scenarios import CONTROLLER_FMUS
 
     group = parser.add_argument_group("montecarlo", "options of `campaign montecarlo`")
-    group.add_argument("--samples", type=_int_arg("--samples", 1), default=None,
+    group.add_argument("--samples", type=integer("--samples", 1), default=None,
                        help="number of drawn plant parameter sets (required for montecarlo)")
     group.add_argument("--controllers", nargs="+", choices=tuple(CONTROLLER_FMUS), default=None,
                        metavar="NAME", help=f"controllers run on every plant: {', '.join(CONTROLLER_FMUS)} "
                        "(default: all)")
     group.add_argument("--trajectory", choices=TRACKING_TRAJECTORIES, default="triangle",
                        help="tracking figure (default: triangle)")
-    group.add_argument("--max-acceleration", type=_float_arg("--max-acceleration"), default=5.0,
+    group.add_argument("--max-acceleration", type=number("--max-acceleration", "m/s²", 0.0, strict=True), default=5.0,
                        help="peak platform acceleration of the figure [m/s²] (default: 5)")
     group.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="existing Dask scheduler tcp://host:port (default: a LocalCluster)")
-    group.add_argument("--seed", type=_int_arg("--seed", 0), default=0, help="seed of the draws (default: 0)")
+    group.add_argument("--seed", type=integer("--seed", 0), default=0, help="seed of the draws (default: 0)")
     group.add_argument("--resume", action="store_true", help="keep the finished samples in --out and "
                        "compute only the others")
-    group.add_argument("--workers", type=_int_arg("--workers", 1), default=None,
+    group.add_argument("--workers", type=integer("--workers", 1), default=None,
                        help="LocalCluster worker processes (default: the machine's cores)")
 
 

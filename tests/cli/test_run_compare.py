@@ -48,10 +48,11 @@ def test_compare_identical_passes_and_perturbed_fails(reference_run, tmp_path, c
 
 @pytest.mark.parametrize("args, pattern", [
     (["run", "--trajectory", "square", "--out", "x.csv"], "invalid choice: 'square'"),
-    (["run", "--max-acceleration", "nan", "--out", "x.csv"], "must be finite"),
-    (["run", "--max-acceleration", "-1", "--out", "x.csv"], "must be > 0"),
-    (["run", "--noise-variance=-1e-9", "--out", "x.csv"], "must be >= 0"),
-    (["compare", "a.csv", "b.csv", "--rtol", "-1"], "must be >= 0"),
+    (["run", "--max-acceleration", "nan", "--out", "x.csv"], "--max-acceleration = 'nan' must be a finite number > 0 [m/s²]"),
+    (["run", "--max-acceleration", "-1", "--out", "x.csv"], "--max-acceleration = '-1' must be a finite number > 0"),
+    (["run", "--noise-variance=-1e-9", "--out", "x.csv"], "must be a finite number >= 0 [m²]"),
+    (["run", "--seed", "-3", "--out", "x.csv"], "--seed = -3 must be an integer >= 0"),
+    (["compare", "a.csv", "b.csv", "--rtol", "-1"], "--rtol = '-1' must be a finite number >= 0"),
 ])
 def test_usage_errors_exit_2_with_the_value(args, pattern, capsys):
     with pytest.raises(SystemExit) as exit_info:

@@ -13,6 +13,8 @@ import json
 import math
 import sys
 
+from .argtypes import integer, number
+
 __all__ = ["add_design_parser", "run_design", "parse_envelope", "parse_coefficients"]
 
 _DEF = {  # defaults for help texts (delay 0); the library's DEFAULTS are authoritative
@@ -20,43 +22,7 @@ _DEF = {  # defaults for help texts (delay 0); the library's DEFAULTS are author
     "deg_D": 5, "D_pole": 0.6, "noise_bound": 4.5, "Te": 2.5e-3}
 
 
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
-    return v
-
-
-def _nonneg_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
-    if not (math.isfinite(v) and v >= 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
-    return v
-
-
-def _int_at_least(lo: int):
-    def parse(text: str) -> int:
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}") from None
-        if v < lo:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {lo}, got {text!r}")
-        return v
-    return parse
-
-
-def _pole(text: str) -> float:
-    v = _nonneg_float(text) if not text.startswith("-") else -_nonneg_float(text[1:])
-    if not -1.0 < v < 1.0:
-        raise argparse.ArgumentTypeError(f"expected a pole in (-1, 1), got {text!r}")
-    return v
+_pole = number("--D-pole", low=-1.0, strict=True, high=1.0, open_high=True)  # a stable pole, in (-1, 1)
 
 
 def parse_envelope(text: str) -> tuple:
@@ -91,19 +57,19 @@ def add_design_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="write the design as JSON instead of a summary")
     p.add_argument("--out", metavar="FILE", help="write the output to FILE instead of stdout")
     g = p.add_argument_group("tuning (defaults: the paper's)")
-    g.add_argument("--Te", type=_positive_float, help=f"sample period [s]; default {_DEF['Te']}")
-    g.add_argument("--xi", type=_positive_float, help=f"CTC damping ratio ξ [-]; default {_DEF['xi']}")
-    g.add_argument("--omega-r", type=_positive_float, help=f"CTC pulsation ω_r [rad/s]; default {_DEF['omega_r']}")
-    g.add_argument("--derivative-filter-n", type=_positive_float,
+    g.add_argument("--Te", type=number("--Te", low=0.0, strict=True), help=f"sample period [s]; default {_DEF['Te']}")
+    g.add_argument("--xi", type=number("--xi", low=0.0, strict=True), help=f"CTC damping ratio ξ [-]; default {_DEF['xi']}")
+    g.add_argument("--omega-r", type=number("--omega-r", low=0.0, strict=True), help=f"CTC pulsation ω_r [rad/s]; default {_DEF['omega_r']}")
+    g.add_argument("--derivative-filter-n", type=number("--derivative-filter-n", low=0.0, strict=True),
                    help=f"CTC derivative filter constant N [-]; default {_DEF['N']}")
-    g.add_argument("--N1", type=_int_at_least(1), help="GPC first prediction step [samples]; default 1 (2 with delay 1)")
-    g.add_argument("--N2", type=_int_at_least(1), help="GPC last prediction step [samples]; default 10 (11 with delay 1)")
-    g.add_argument("--Nu", type=_int_at_least(1), help=f"GPC control horizon [samples]; default {_DEF['Nu']}")
-    g.add_argument("--lam", type=_nonneg_float, help=f"GPC control weighting λ [m²/(m/s²)²]; default {_DEF['lam']}")
-    g.add_argument("--deg-N", type=_int_at_least(0), help=f"RGPC degree of the Youla numerator N; default {_DEF['deg_N']}")
-    g.add_argument("--deg-D", type=_int_at_least(0), help=f"RGPC degree of the fixed denominator D; default {_DEF['deg_D']}")
+    g.add_argument("--N1", type=integer("--N1", 1), help="GPC first prediction step [samples]; default 1 (2 with delay 1)")
+    g.add_argument("--N2", type=integer("--N2", 1), help="GPC last prediction step [samples]; default 10 (11 with delay 1)")
+    g.add_argument("--Nu", type=integer("--Nu", 1), help=f"GPC control horizon [samples]; default {_DEF['Nu']}")
+    g.add_argument("--lam", type=number("--lam", low=0.0), help=f"GPC control weighting λ [m²/(m/s²)²]; default {_DEF['lam']}")
+    g.add_argument("--deg-N", type=integer("--deg-N", 0), help=f"RGPC degree of the Youla numerator N; default {_DEF['deg_N']}")
+    g.add_argument("--deg-D", type=integer("--deg-D", 0), help=f"RGPC degree of the fixed denominator D; default {_DEF['deg_D']}")
     g.add_argument("--D-pole", type=_pole, help=f"RGPC pole of D = (1 - p z⁻¹)^deg_D [-], in (-1, 1); default {_DEF['D_pole']}")
-    g.add_argument("--noise-bound", type=_positive_float,
+    g.add_argument("--noise-bound", type=number("--noise-bound", low=0.0, strict=True),
                    help="RGPC bound on |u| for the u/b noise response [m/s²]; default 4.5 (9.0 with delay 1)")
     g.add_argument("--yd-upper", type=parse_envelope,
                    help="RGPC upper y/d step envelope 't:v,...' (t [s], v [-], last t inf); "
@@ -123,7 +89,7 @@ _OPTION_KEYS = {"Te": "Te", "xi": "xi", "omega_r": "omega_r", "derivative_filter
 
 
 def _overrides(args) -> dict:
-    from .designs import default_settings
+    from orthoglide_control.designs import default_settings
     allowed = default_settings(args.controller, args.loop_delay_steps)
     out = {}
     for opt, key in _OPTION_KEYS.items():
@@ -159,9 +125,9 @@ def _summary(rst, ana) -> str:
 
 def run_design(args) -> int:
     """Build the design selected by ``args``, print a summary or JSON; returns an exit code."""
-    from .analysis import UnstableDesignError, analyse
-    from .designs import design
-    from .youla import YoulaDesignError
+    from orthoglide_control.analysis import UnstableDesignError, analyse
+    from orthoglide_control.designs import design
+    from orthoglide_control.youla import YoulaDesignError
     try:
         rst = design(args.controller, args.loop_delay_steps, **_overrides(args))
     except (UnstableDesignError, YoulaDesignError, ValueError) as exc:

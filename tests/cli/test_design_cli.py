@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from orthoglide_control.design_cli import add_design_parser, run_design
+from orthoglide.design_cli import add_design_parser, run_design
 
 
 def parser():
@@ -50,7 +50,7 @@ def test_infeasible_design_returns_1(capsys):
     (["design", "pid"], "invalid choice"),
     (["design", "ctc", "--omega-r", "-5"], "-5"),
     (["design", "gpc", "--N1", "0"], ">= 1"),
-    (["design", "rgpc", "--D-pole", "1.5"], "(-1, 1)"),
+    (["design", "rgpc", "--D-pole", "1.5"], "> -1 and < 1"),
     (["design", "rgpc", "--yd-upper", "0.1:1"], "inf"),
     (["design", "gpc", "--loop-delay-steps", "3"], "invalid choice"),
 ])
