@@ -84,25 +84,25 @@ def test_gpc_without_the_delay_design_tracks_worse_in_a_jacobi_host(fmu_dir, tmp
     assert rms_right < 1.5 * rms_ordered, (rms_right, rms_ordered)
 
 
-def test_a_foreign_pd_controller_closes_the_loop_in_our_master_and_in_a_host(fmu_dir, tmp_path):
+@pytest.mark.parametrize("host", ["fmpy-ssp", "ecos", "libcosim"])
+def test_a_foreign_pd_controller_closes_the_loop_in_our_master_and_in_a_host(host, fmu_dir, tmp_path):
     from pd_controller import build_pd_fmu
     from orthoglide.runner import run_scenario
 
-    require_host("fmpy-ssp")
+    require_host(host)
     fmu = build_pd_fmu(tmp_path / "pd")
     scenario = short_scenario(str(fmu), fmu_dir, stop_time=0.3)
     run_scenario(scenario, tmp_path / "master.csv")
     run_scenario(scenario.replace(exchange="jacobi"), tmp_path / "jacobi.csv")
-    ssp = export_ssp(scenario, tmp_path / "pd.ssp", host="fmpy-ssp")
-    run_host("fmpy-ssp", ssp, out=tmp_path / "host.csv", timeout=120)
+    ssp = export_ssp(scenario, tmp_path / "pd.ssp", host=host)
+    run_host(host, ssp, out=tmp_path / "host.csv", timeout=120)
     for csv in ("master.csv", "host.csv"):
         df = pd.read_csv(tmp_path / csv)
         for i in (1, 2, 3):
             error = np.abs(df[f"plant.q_{i}"] - df[f"trajectory.q_ref_{i}"])
             assert error.max() < 1e-2, (csv, i, error.max())  # bounded: PD lag + friction, a few mm
             assert np.all(np.isfinite(df[f"controller.force_{i}"]))
-    assert all(r.ok for r in compare_files(tmp_path / "host.csv", tmp_path / "jacobi.csv", rtol=1e-12,
-                                            atol=1e-12))
+    assert all(r.ok for r in compare_files(tmp_path / "host.csv", tmp_path / "jacobi.csv", **TOLERANCE[host]))
 
 
 # -- errors: clear messages, never a hang ------------------------------------------------------
