@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Mapping
 
+import numpy as np
 import pandas as pd
 
 from orchestration.results import atomic_write_text, ensure_writable_folder
@@ -193,6 +194,17 @@ def tracking_table(jobs: list[RunJob], runs_dir: Path, ok: set[str]) -> pd.DataF
     return M.metrics_table(rows)
 
 
+def force_excess_table(jobs: list[RunJob], runs_dir: Path, ok: set[str], limit: float = 400.0) -> pd.DataFrame:
+    """Per controller, the share of samples of the noisy tracking runs with a force beyond ``limit`` [N]."""
+    shares: dict[str, list[float]] = {}
+    for job in jobs:
+        lab = job.labels
+        if lab.get("group") == "tracking" and lab["noisy"] and job.key in ok:
+            shares.setdefault(lab["controller"], []).append(M.force_excess_share(_read(runs_dir, job.key), limit))
+    return pd.DataFrame([{"controller": c, "force_limit_N": limit, "share_of_samples_above": float(np.mean(v))}
+                         for c, v in shares.items()])
+
+
 def disturbance_table(runs_dir: Path, ok: set[str]) -> pd.DataFrame:
     rows = []
     for c in CONTROLLERS:
@@ -269,8 +281,10 @@ def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir
     metrics = tracking_table(all_jobs, runs_dir, ok)
     disturbance = disturbance_table(runs_dir, ok)
     tradeoff = tradeoff_table(designs, all_jobs, runs_dir, ok)
+    excess = force_excess_table(all_jobs, runs_dir, ok)
     for name, table in (("metrics", metrics), ("disturbance", disturbance), ("tradeoff", tradeoff)):
         atomic_write_text(out / f"{name}.csv", table.to_csv(index=False, float_format="%.9g"))
     figures = draw_figures(out, runs_dir, ok, metrics, tradeoff)
     infeasible = json.loads((out / "designs" / "infeasible.json").read_text())
-    return write_report(out, metrics, disturbance, tradeoff, figures, failures, infeasible, quick=quick)
+    return write_report(out, metrics, disturbance, tradeoff, figures, failures, infeasible, quick=quick,
+                        force_excess=excess)

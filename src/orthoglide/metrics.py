@@ -43,6 +43,7 @@ __all__ = [
     "force_columns",
     "force_noise_rms",
     "force_peak",
+    "force_excess_share",
     "load_step_metrics",
     "max_error",
     "metrics_table",
@@ -270,6 +271,27 @@ def force_peak(df: pd.DataFrame) -> float:
     if len(df) == 0:
         raise ValueError("result is empty")
     return float(np.abs(df[cols].to_numpy(dtype=float)).max())
+
+
+def force_excess_share(df: pd.DataFrame, limit: float = 400.0) -> float:
+    """Share [1] of the samples in which some ``|controller.force_i|`` exceeds ``limit`` [N].
+
+    The paper (Fig. 13) calls the noise on GPC's forces "very high since the nominal actuator force
+    is 400 N": this says how often that force is exceeded.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"time": [0, 1], "controller.force_1": [0.0, 500.0],
+    ...                    "controller.force_2": [10.0, 0.0], "controller.force_3": [-450.0, 0.0]})
+    >>> force_excess_share(df)
+    1.0
+    """
+    cols = force_columns()
+    require_columns(df, cols)
+    if len(df) == 0:
+        raise ValueError("result is empty")
+    return float((np.abs(df[cols].to_numpy(dtype=float)) > limit).any(axis=1).mean())
 
 
 def load_step_metrics(

@@ -143,7 +143,7 @@ def _verdict(holds: bool | None) -> str:
 
 def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tradeoff: pd.DataFrame,
                  figures: Mapping[str, Path], failures: Mapping[str, str], infeasible: Mapping[str, str],
-                 quick: bool = False) -> Path:
+                 quick: bool = False, force_excess: pd.DataFrame | None = None) -> Path:
     """Write ``out/REPORT.md`` and return its path."""
     claims = evaluate_claims(metrics, disturbance)
     fig = {k: Path(v).name for k, v in figures.items()}
@@ -169,6 +169,10 @@ def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tr
     lines += ["## Tracking (Fig. 10-13)", "",
               markdown_table(metrics, {"rmse_m": ".4g", "max_error_m": ".4g", "force_noise_rms_N": ".4g",
                                        "force_peak_N": ".4g", "max_acceleration_mps2": "g"}), ""]
+    if force_excess is not None and len(force_excess):
+        lines += ["Share of the samples (noisy tracking runs, all accelerations) in which some actuator force "
+                  "exceeds the nominal 400 N (the paper's \"very high\" noise of Fig. 13):", "",
+                  markdown_table(force_excess, {"share_of_samples_above": ".3g", "force_limit_N": "g"}), ""]
     for key, title in (("rmse", "Fig. 12: RMSE against the peak acceleration"),
                        ("paths_triangle", "Fig. 10: workspace paths, triangle, 5 m/s²"),
                        ("paths_circle", "Fig. 10: workspace paths, circle, 5 m/s²"),

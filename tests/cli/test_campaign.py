@@ -31,6 +31,7 @@ def test_campaign_writes_tables_figures_and_report(campaign):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     text = report.read_text()
     assert "## The paper's claims" in text and text.count("| holds |") + text.count("does not hold") == 6
+    assert "exceeds the nominal 400 N" in text and "| gpc | 400 |" in text
     tradeoff = pd.read_csv(out / "tradeoff.csv")
     assert not tradeoff.loc[tradeoff["setting"] == "|u|<=3", "feasible"].item()  # shown as infeasible
     assert (tradeoff.loc[tradeoff["feasible"], "force_noise_rms_N"] > 0).all()
