@@ -93,7 +93,8 @@ class TrajectoryGenerator(DescribedSlave):
             shape=self.shape, max_acceleration=self.max_acceleration, size=self.size,
             center=(self.center_x, self.center_y, self.center_z), plane=self.plane,
             start_delay=self.start_delay)
-        check_feasible(self._trajectory, self._params, self.force_limit)
+        # checked at the samples the FMU outputs: the reference exists only there
+        check_feasible(self._trajectory, self._params, self.force_limit, sample_time=self.sample_time)
         self._index = 0
         self._publish()
 
