@@ -2,7 +2,7 @@
 
 Sub-commands: ``build`` (the FMUs), ``design`` (the RST designs), ``run`` (one closed-loop
 scenario), ``simulate`` (a system description), ``compare`` (two result CSVs), ``campaign`` (the
-paper's experiments, Monte Carlo), ``export-ssp`` and ``host-run`` (third-party hosts), ``demo``.
+paper's experiments, Monte Carlo), ``export-ssp`` and ``host-run`` (third-party hosts).
 Usage errors exit with code 2 and a one-line message naming the bad value; a failed simulation
 exits with 1 after writing what it recorded.
 """
@@ -22,14 +22,6 @@ def _cmd_build(args: argparse.Namespace) -> int:
 
     manifest = build_fmus(args.out, only=args.only or None)
     print(f"{len(manifest['fmus'])} FMU(s) in {args.out} (source {manifest['source_hash'][:12]})")
-    return 0
-
-
-def _cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import run_gravity_demo
-
-    path = run_gravity_demo(args.fmus, args.out, stop_time=args.stop_time)
-    print(f"wrote {path}")
     return 0
 
 
@@ -222,12 +214,6 @@ def build_parser() -> argparse.ArgumentParser:
     add_export_ssp_parser(sub)
     add_host_run_parser(sub)
 
-    p = sub.add_parser("demo", help="simulate the plant FMU held at the isotropic point by gravity "
-                                    "compensation and write a CSV")
-    p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
-    p.add_argument("--out", default="results/demo/gravity_hold.csv", help="result CSV")
-    p.add_argument("--stop-time", type=float, default=0.5, help="simulated time [s] (default 0.5)")
-    p.set_defaults(func=_cmd_demo)
     return parser
 
 
