@@ -31,7 +31,6 @@ test: fmus system-deps
 
 reproduce: fmus
 	$(CLI) campaign paper --out results/paper --jobs $(JOBS) --fmus fmus
-	@echo "report: results/paper/REPORT.md"
 
 clean:
 	rm -rf fmus/*.fmu fmus/manifest.json results .pytest_cache
