@@ -41,10 +41,11 @@ class FmuSource:
     model_identifier: str
     script: str
     controller: str | None = None
+    variable_step: bool = False  # canHandleVariableCommunicationStepSize
 
 
 FMU_SOURCES: tuple[FmuSource, ...] = (
-    FmuSource("OrthoglidePlant", "plant_fmu/OrthoglidePlant.py"),
+    FmuSource("OrthoglidePlant", "plant_fmu/OrthoglidePlant.py", variable_step=True),
     FmuSource("TrajectoryGenerator", "trajectory_fmu/TrajectoryGenerator.py"),
     FmuSource("CtcController", "controller_fmu/CtcController.py", "ctc"),
     FmuSource("GpcController", "controller_fmu/GpcController.py", "gpc"),
@@ -112,7 +113,8 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
             if source.controller:
                 extra.append(write_rst_designs(source.controller, tmp / source.model_identifier))
             fmu = FmuBuilder.build_FMU(SRC_ROOT / source.script, dest=staging,
-                                       project_files=[*packages, info, *extra])
+                                       project_files=[*packages, info, *extra],
+                                       canHandleVariableCommunicationStepSize=source.variable_step)
             problems = validate_fmu(str(fmu))
             if problems:
                 raise BuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))

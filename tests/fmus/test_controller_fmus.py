@@ -82,6 +82,7 @@ def test_validates_and_declares_feedthrough(fmu_dir, name):
     md = read_model_description(fmu)
     for out in md.outputs:
         assert sorted(v.name for v in out.dependencies) == sorted(INPUTS)
+    assert md.coSimulation.canHandleVariableCommunicationStepSize is False  # a fixed-rate RST law
 
 
 def test_identical_io_across_the_three_controllers(fmu_dir):

@@ -34,6 +34,7 @@ def test_model_description_has_units_descriptions_and_no_feedthrough(plant_fmu):
     assert units["force_1"] == "N" and units["q_meas_2"] == "m" and units["qd_3"] == "m/s"
     assert {o.variable.name for o in md.outputs} == set(PLANT_OUTPUTS)
     assert all(o.dependencies == [] for o in md.outputs)  # outputs depend on the state only
+    assert md.coSimulation.canHandleVariableCommunicationStepSize is True
     causality = {v.name: v.causality for v in md.modelVariables}
     assert [n for n, c in causality.items() if c == "input"] == ["force_1", "force_2", "force_3"]
 
