@@ -20,11 +20,7 @@ __all__ = ["true_parameters", "direct_loop"]
 
 def true_parameters(scenario: Scenario, nominal: RobotParameters) -> RobotParameters:
     """The plant's parameters of ``scenario`` (the paper-style errors, if enabled)."""
-    if not scenario.uncertainty:
-        return nominal
-    relative = {k[: -len("_error")]: v for k, v in PAPER_UNCERTAINTY.items() if not k.startswith("leg_length")}
-    absolute = {f"leg_length_{i}": PAPER_UNCERTAINTY[f"leg_length_error_{i}"] for i in (1, 2, 3)}
-    return nominal.perturbed(relative=relative, absolute=absolute)
+    return nominal.with_errors(PAPER_UNCERTAINTY) if scenario.uncertainty else nominal
 
 
 def direct_loop(scenario: Scenario, stop: float, delay: int = 0, rst=None) -> tuple[np.ndarray, np.ndarray]:

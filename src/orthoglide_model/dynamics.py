@@ -268,5 +268,15 @@ def mechanical_energy(p: Sequence[float], pd: Sequence[float], params: RobotPara
 
 
 def gravity_compensation(p: Sequence[float], params: RobotParameters, load_mass: float = 0.0) -> Vec3:
-    """Actuator forces [N] that hold the platform at rest at position p [m]."""
+    """Actuator forces [N] that hold the platform at rest at position p [m].
+
+    Examples
+    --------
+    At the isotropic point J = I: the y actuator carries the whole weight, 9.81 m/s² times its
+    carriage and rotor (8 kg), half of its leg, half of the three legs and the platform (13.4 kg).
+
+    >>> from orthoglide_model import RobotParameters
+    >>> [round(f, 3) for f in gravity_compensation((0.0, 0.0, 0.0), RobotParameters.nominal())]
+    [0.0, 131.454, 0.0]
+    """
     return inverse_dynamics(igm(p, params), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), params, load_mass)

@@ -38,7 +38,14 @@ def inverse_jacobian_from_radii(p: Sequence[float], rho: Sequence[float]) -> Mat
 
 
 def inverse_jacobian(p: Sequence[float], params: RobotParameters) -> Mat3:
-    """Inverse kinematic Jacobian K = J⁻¹ [1] at the platform position p [m] (eq. 17-18)."""
+    """Inverse kinematic Jacobian K = J⁻¹ [1] at the platform position p [m] (eq. 17-18).
+
+    Examples
+    --------
+    >>> from orthoglide_model import RobotParameters
+    >>> inverse_jacobian((0.0, 0.0, 0.0), RobotParameters.nominal())  # isotropic point
+    ((1.0, -0.0, -0.0), (-0.0, 1.0, -0.0), (-0.0, -0.0, 1.0))
+    """
     return inverse_jacobian_from_radii(p, leg_radii(p, params))
 
 

@@ -168,6 +168,28 @@ class RobotParameters:
             values[name] = values.get(name, getattr(self, name)) + error
         return dataclasses.replace(self, **values)
 
+    def with_errors(self, errors: Mapping[str, float]) -> "RobotParameters":
+        """:meth:`perturbed` with errors named like the plant FMU's parameters.
+
+        ``<field>_error`` is a relative error [1] of ``<field>``; ``leg_length_error_i`` is an
+        absolute error [m] of leg i's length.
+
+        Examples
+        --------
+        >>> true = RobotParameters.nominal().with_errors({"leg_mass_error": 0.5, "leg_length_error_2": -1e-4})
+        >>> round(true.leg_mass, 6), round(true.leg_length_2, 6)
+        (1.8, 0.31048)
+        """
+        relative, absolute = {}, {}
+        for key, value in errors.items():
+            if key.startswith("leg_length_error_"):
+                absolute[f"leg_length_{key[len('leg_length_error_'):]}"] = value
+            elif key.endswith("_error"):
+                relative[key[: -len("_error")]] = value
+            else:
+                raise ParameterError(f"error name {key!r} must read '<parameter>_error' or 'leg_length_error_<i>'")
+        return self.perturbed(relative=relative, absolute=absolute)
+
 
 _POSITIVE_FIELDS = (
     "leg_length_1",

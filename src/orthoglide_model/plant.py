@@ -44,6 +44,18 @@ class PlantSimulator:
         after it. ``inf`` means no load.
     max_substep : float
         Largest RK4 sub-step [s].
+
+    Examples
+    --------
+    Held by the static forces, the noise-free plant stays at the isotropic point:
+
+    >>> from orthoglide_model import RobotParameters, gravity_compensation
+    >>> params = RobotParameters.nominal()
+    >>> plant = PlantSimulator(params, position_noise_variance=0.0)
+    >>> for k in range(40):
+    ...     plant.step(k * 2.5e-3, 2.5e-3, gravity_compensation((0.0, 0.0, 0.0), params))
+    >>> max(abs(v) for v in plant.p) < 1e-12
+    True
     """
 
     def __init__(

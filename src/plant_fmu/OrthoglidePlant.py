@@ -71,10 +71,9 @@ class OrthoglidePlant(DescribedSlave):
 
     def true_parameters(self) -> RobotParameters:
         """The robot simulated: nominal parameters with the relative and absolute errors applied."""
-        nominal = robot_parameters(self)
-        relative = {name: getattr(self, f"{name}_error") for name in _WITH_ERRORS}
-        absolute = {f"leg_length_{i}": getattr(self, f"leg_length_error_{i}") for i in (1, 2, 3)}
-        return nominal.perturbed(relative=relative, absolute=absolute)
+        errors = {f"{name}_error": getattr(self, f"{name}_error") for name in _WITH_ERRORS}
+        errors.update({f"leg_length_error_{i}": getattr(self, f"leg_length_error_{i}") for i in (1, 2, 3)})
+        return robot_parameters(self).with_errors(errors)
 
     def initialize_model(self) -> None:
         self._plant = PlantSimulator(
