@@ -42,14 +42,27 @@ LOAD_TIME = 0.1  # [s]
 LOAD_STOP = 0.6  # [s]
 TRADEOFF_ACCELERATION = 5.0  # [m/s²]
 
-# RGPC templates of the trade-off table: label -> overrides of orthoglide_control.designs.design
-TRADEOFF_SETTINGS: Mapping[str, dict] = {
-    "|u|<=3": {"noise_bound": 3.0},
-    "|u|<=4.5 (default)": {},
-    "|u|<=8": {"noise_bound": 8.0},
-    "|u|<=15": {"noise_bound": 15.0},
-    "|u|<=40": {"noise_bound": 40.0},
-    "|u|<=4.5, D pole 0.8": {"D_pole": 0.8},
+def _envelopes(factor: float) -> dict:
+    """The default y/d step envelopes with every time multiplied by ``factor`` (slower if > 1)."""
+    from orthoglide_control.designs import DEFAULTS
+
+    def scaled(bounds):
+        return tuple((t * factor if math.isfinite(t) else t, v) for t, v in bounds)
+    defaults = DEFAULTS[("rgpc", 0)]
+    return {"yd_upper": scaled(defaults["yd_upper"]), "yd_lower": scaled(defaults["yd_lower"])}
+
+
+# RGPC templates of the trade-off table (paper §6: the envelopes set the compromise between the
+# noise on the forces and the disturbance rejection): label -> overrides of designs.design
+TRADEOFF_SETTINGS: Mapping[str, Callable[[], dict]] = {
+    "|u|<=3": lambda: {"noise_bound": 3.0},
+    "|u|<=4.5 (default)": lambda: {},
+    "|u|<=8": lambda: {"noise_bound": 8.0},
+    "|u|<=15": lambda: {"noise_bound": 15.0},
+    "|u|<=40": lambda: {"noise_bound": 40.0},
+    "|u|<=4.5, D pole 0.8": lambda: {"D_pole": 0.8},
+    "y/d envelope 2x slower, |u|<=2.5": lambda: {**_envelopes(2.0), "noise_bound": 2.5},
+    "y/d envelope 0.7x (faster), |u|<=15": lambda: {**_envelopes(0.7), "noise_bound": 15.0},
 }
 
 
@@ -99,7 +112,7 @@ def write_tradeoff_designs(folder: Path) -> dict[str, str | None]:
     reasons = {}
     for i, (label, overrides) in enumerate(TRADEOFF_SETTINGS.items()):
         try:
-            rst = design("rgpc", **overrides)
+            rst = design("rgpc", **overrides())
         except YoulaDesignError as err:
             paths[label], reasons[label] = None, str(err)
             continue

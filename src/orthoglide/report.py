@@ -190,9 +190,11 @@ def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tr
         lines += [f"![Fig. 14: joint errors after the load step]({fig['load']})", ""]
     lines += ["## RGPC trade-off (§6)", "",
               "RGPC designs over Youla templates (noise bound |u| on the response to a fixed noise "
-              "realisation [m/s²], pole of D): noise on the forces and tracking on the 5 m/s² triangle, "
-              "settling after the load step. The default is the first setting that keeps the force noise "
-              "low without losing the tracking of GPC.", "",
+              "realisation [m/s²], pole of D, time scale of the y/d step envelope): noise on the forces and "
+              "tracking on the 5 m/s² triangle, settling after the load step. Looser noise bounds buy "
+              "nothing in tracking; the y/d envelope trades the noise on the forces against the speed of "
+              "the load rejection. The default keeps the force noise low without losing the tracking of "
+              "GPC.", "",
               markdown_table(tradeoff, {"force_noise_rms_N": ".4g", "settling_time_s": ".4g", "rmse_m": ".4g",
                                         "load_peak_error_m": ".4g"}), ""]
     if infeasible:
