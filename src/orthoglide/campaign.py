@@ -288,7 +288,7 @@ def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir
     runs_dir = out / "runs"
     all_jobs, designs = paper_jobs(fmu_dir, out / "designs", quick=quick)
     print(f"{len(all_jobs)} runs on {jobs} process(es) -> {runs_dir}")
-    status = run_jobs(all_jobs, runs_dir, jobs, progress=_progress_bar("campaign"))
+    status = run_jobs(all_jobs, runs_dir, jobs, progress=_progress_bar("campaign", unit="run", lines=True))
     ok = {k for k, e in status.items() if e is None}
     failures = {k: e for k, e in status.items() if e is not None}
     metrics = tracking_table(all_jobs, runs_dir, ok)

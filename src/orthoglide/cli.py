@@ -25,11 +25,24 @@ def _cmd_build(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress_bar(label: str):
+def _progress_bar(label: str, unit: str = "step", lines: bool = False):
+    """A progress callback ``(done, total)``: a tqdm bar on a terminal; elsewhere (CI logs) a line
+    every 10 % if ``lines``, else nothing."""
+    if not sys.stderr.isatty():
+        if not lines:
+            return None
+        shown = [-1]
+
+        def report(done: int, total: int) -> None:
+            tenth = 10 * done // max(total, 1)
+            if tenth > shown[0]:
+                shown[0] = tenth
+                print(f"{label}: {done}/{total} {unit}s", file=sys.stderr, flush=True)
+        return report
+
     from tqdm import tqdm
 
-    bar = tqdm(total=None, desc=label, unit="step", leave=False, file=sys.stderr,
-               disable=not sys.stderr.isatty())
+    bar = tqdm(total=None, desc=label, unit=unit, leave=False, file=sys.stderr)
 
     def update(done: int, total: int) -> None:
         bar.total = total
