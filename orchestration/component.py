@@ -5,6 +5,7 @@ call and the simulation time, and the FMU's log kept for the message.
 
 from __future__ import annotations
 
+import atexit
 import shutil
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
@@ -43,6 +44,29 @@ class FmuError(RuntimeError):
         self.log = list(log)
 
 
+_extracted: dict[tuple, str] = {}  # (file, size, mtime) -> folder, for reuse_extraction
+
+
+def _remove_extracted() -> None:
+    for folder in _extracted.values():
+        shutil.rmtree(folder, ignore_errors=True)
+    _extracted.clear()
+
+
+atexit.register(_remove_extracted)
+
+
+def _extract(path: Path, reuse: bool) -> str:
+    """Unzip the FMU; with ``reuse`` once per file version and process (removed at exit)."""
+    if not reuse:
+        return extract(str(path))
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    if key not in _extracted:
+        _extracted[key] = extract(str(path))
+    return _extracted[key]
+
+
 class FmuComponent:
     """An FMI 2.0 co-simulation FMU instantiated under ``name``.
 
@@ -52,9 +76,12 @@ class FmuComponent:
         Instance name (also the prefix of its result columns).
     path : path
         The ``.fmu`` file.
+    reuse_extraction : bool
+        Share one unzipped copy of the FMU among the instances of this process (campaigns run many
+        simulations per process); it is removed when the process exits instead of by :meth:`close`.
     """
 
-    def __init__(self, name: str, path: str | Path):
+    def __init__(self, name: str, path: str | Path, reuse_extraction: bool = False):
         self.name = name
         self.path = Path(path)
         if not self.path.is_file():
@@ -68,7 +95,8 @@ class FmuComponent:
         self.variables = {v.name: v for v in self.model_description.modelVariables}
         self.log: list[str] = []
         self.time: float | None = None
-        self._unzip_dir = extract(str(self.path))
+        self._reuse = reuse_extraction
+        self._unzip_dir = _extract(self.path, reuse_extraction)
         self._slave = FMU2Slave(
             guid=self.model_description.guid,
             unzipDirectory=self._unzip_dir,
@@ -247,7 +275,8 @@ class FmuComponent:
                     pass
         finally:
             self._initialized = self._instantiated = False
-            shutil.rmtree(self._unzip_dir, ignore_errors=True)
+            if not self._reuse:
+                shutil.rmtree(self._unzip_dir, ignore_errors=True)
 
     def __enter__(self):
         return self

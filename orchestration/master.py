@@ -88,9 +88,12 @@ class Master:
         Communication step h [s] (the controllers' sample time).
     exchange : {"ordered", "jacobi"}
         Data exchange at each communication point (module docstring).
+    reuse_extraction : bool
+        Unzip each FMU once per process and reuse it over runs (:class:`FmuComponent`).
     """
 
-    def __init__(self, spec: SystemSpec, step_size: float, exchange: str = "ordered"):
+    def __init__(self, spec: SystemSpec, step_size: float, exchange: str = "ordered",
+                 reuse_extraction: bool = False):
         if not (isinstance(step_size, (int, float)) and math.isfinite(step_size) and step_size > 0):
             raise ValueError(f"step_size = {step_size!r} s must be a finite number > 0")
         if exchange not in EXCHANGES:
@@ -98,6 +101,7 @@ class Master:
         self.spec = spec
         self.step_size = float(step_size)
         self.exchange = exchange
+        self.reuse_extraction = reuse_extraction
         self.warnings: list[str] = []
 
     # -- set-up --------------------------------------------------------------------------------
@@ -105,7 +109,7 @@ class Master:
         components = {}
         try:
             for c in self.spec.components:
-                components[c.name] = FmuComponent(c.name, c.path)
+                components[c.name] = FmuComponent(c.name, c.path, self.reuse_extraction)
         except BaseException:
             for comp in components.values():
                 comp.close()

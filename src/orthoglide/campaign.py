@@ -152,7 +152,7 @@ def _run_one(job: RunJob, runs_dir: str) -> tuple[str, str | None]:
     from .runner import run_scenario
 
     try:
-        run_scenario(job.scenario, Path(runs_dir) / f"{job.key}.csv")
+        run_scenario(job.scenario, Path(runs_dir) / f"{job.key}.csv", reuse_extraction=True)
     except Exception as err:  # one failed run must not lose the others
         return job.key, f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=3)}"
     return job.key, None

@@ -302,7 +302,7 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
                                 ("tracking without noise", tracking.replace(noise_variance=0.0)),
                                 ("load step", load)):
             runs += 1
-            results[stage] = _frame(run_scenario(scenario))
+            results[stage] = _frame(run_scenario(scenario, reuse_extraction=True))
         stage = "metrics"
         traj = reference_trajectory(tracking)
         row = M.run_metrics(results["tracking with noise"], trajectory=task["trajectory"],

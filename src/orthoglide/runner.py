@@ -45,7 +45,8 @@ def provenance(spec, fmu_dir: str) -> dict:
 
 
 def run_scenario(scenario: Scenario, out: str | Path | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> SimulationResult:
+                 progress: Callable[[int, int], None] | None = None,
+                 reuse_extraction: bool = False) -> SimulationResult:
     """Simulate ``scenario``; write ``out`` (CSV) and ``out.json`` if given, also on failure.
 
     Raises
@@ -57,12 +58,12 @@ def run_scenario(scenario: Scenario, out: str | Path | None = None,
     sidecar = {"scenario": {k: (dict(v) if k == "params" else v) for k, v in asdict(scenario).items()},
                "seed": scenario.seed}
     return run_system(spec, stop, SAMPLE_TIME, scenario.exchange, out, progress, sidecar,
-                      fmu_dir=scenario.fmu_dir)
+                      fmu_dir=scenario.fmu_dir, reuse_extraction=reuse_extraction)
 
 
 def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", out: str | Path | None = None,
                progress: Callable[[int, int], None] | None = None, sidecar: dict | None = None,
-               fmu_dir: str = "fmus") -> SimulationResult:
+               fmu_dir: str = "fmus", reuse_extraction: bool = False) -> SimulationResult:
     """Simulate a :class:`~orchestration.SystemSpec`; write ``out`` (and ``out.json``) also on failure.
 
     Raises
@@ -74,7 +75,7 @@ def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", o
     """
     if out is not None:
         ensure_writable_folder(Path(out).parent)
-    result = Master(spec, step_size, exchange).run(stop, progress=progress)
+    result = Master(spec, step_size, exchange, reuse_extraction).run(stop, progress=progress)
     if out is not None:
         meta = {"system": spec.to_dict(), "stop_time_s": stop, **provenance(spec, fmu_dir), **(sidecar or {})}
         result.write(out, meta)

@@ -121,3 +121,23 @@ def test_outputs_in_initialization_mode_follow_the_parameters(fmu_dir):
         plant._slave.exitInitializationMode()
         after = plant.get_real(vrs)
     assert during == after and after[1] == 0.02
+
+
+def test_reused_extraction_is_shared_and_outlives_close(fmu_dir):
+    first = FmuComponent("a", fmu_dir / "CtcController.fmu", reuse_extraction=True)
+    second = FmuComponent("b", fmu_dir / "CtcController.fmu", reuse_extraction=True)
+    try:
+        assert first._unzip_dir == second._unzip_dir
+        for comp in (first, second):
+            comp.instantiate()
+            assert np.isfinite(_run(comp, steps=3)).all()
+    finally:
+        first.close()
+        second.close()
+    from pathlib import Path
+
+    assert Path(first._unzip_dir, "modelDescription.xml").exists()  # removed at process exit
+    plain = FmuComponent("c", fmu_dir / "CtcController.fmu")
+    assert plain._unzip_dir != first._unzip_dir
+    plain.close()
+    assert not Path(plain._unzip_dir).exists()
