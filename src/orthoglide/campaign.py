@@ -29,7 +29,7 @@ import pandas as pd
 from orchestration.results import atomic_write_text, ensure_writable_folder
 
 from . import metrics as M
-from .scenarios import Scenario
+from .scenarios import Scenario, reference_trajectory
 
 __all__ = ["RunJob", "paper_jobs", "run_jobs", "run_paper_campaign", "TRADEOFF_SETTINGS",
            "ACCELERATIONS", "CONTROLLERS", "SHAPES", "LOAD_MASS", "LOAD_TIME"]
@@ -197,8 +197,6 @@ def tracking_table(jobs: list[RunJob], runs_dir: Path, ok: set[str]) -> pd.DataF
         clean_key = job.key.replace("_noisy", "_clean")
         if job.key not in ok or clean_key not in ok:
             continue
-        from .scenarios import reference_trajectory
-
         traj = reference_trajectory(job.scenario)
         rows.append(M.run_metrics(_read(runs_dir, job.key), trajectory=lab["trajectory"],
                                   controller=lab["controller"], max_acceleration_mps2=lab["max_acceleration"],
@@ -242,8 +240,6 @@ def tradeoff_table(designs: Mapping[str, str | None], jobs: list[RunJob], runs_d
                          "settling_time_s": math.nan, "rmse_m": math.nan, "load_peak_error_m": math.nan})
             continue
         job = next(j for j in jobs if j.key == keys[0])
-        from .scenarios import reference_trajectory
-
         traj = reference_trajectory(job.scenario)
         run = M.run_metrics(_read(runs_dir, keys[0]), trajectory="triangle", controller="rgpc",
                             max_acceleration_mps2=TRADEOFF_ACCELERATION, clean_df=_read(runs_dir, keys[1]),

@@ -90,23 +90,17 @@ class PlantSimulator:
         self._noise = GaussianNoise(seed)
         self._free = ForwardDynamics(params)  # eq. 20 without and with the extra load
         self._loaded = ForwardDynamics(params, load_mass)
-        self.p: Vec3 = p0
-        self.pd: Vec3 = (0.0, 0.0, 0.0)
         self.q_meas: Vec3 = (0.0, 0.0, 0.0)
         self.qd_meas: Vec3 = (0.0, 0.0, 0.0)
+        self._set_state(p0, (0.0, 0.0, 0.0), leg_radii(p0, params))
         self.measure()
 
     # -- state ---------------------------------------------------------------------------------
-    @property
-    def q(self) -> Vec3:
-        """True actuator positions [m]."""
-        return igm(self.p, self.params)
-
-    @property
-    def qd(self) -> Vec3:
-        """True actuator velocities [m/s]."""
-        K = inverse_jacobian_from_radii(self.p, leg_radii(self.p, self.params))
-        return matvec3(K, self.pd)
+    def _set_state(self, p: Vec3, pd: Vec3, rho: Vec3) -> None:
+        """Platform state p [m], ṗ [m/s] and the joint values derived from it once (ρ_i = q_i - p_i)."""
+        self.p, self.pd = p, pd
+        self.q: Vec3 = (p[0] + rho[0], p[1] + rho[1], p[2] + rho[2])  # true actuator positions [m]
+        self.qd: Vec3 = matvec3(inverse_jacobian_from_radii(p, rho), pd)  # true velocities [m/s]
 
     def load_active(self, time: float) -> bool:
         """Whether the extra load rides on the platform during the step starting at ``time`` [s]."""
@@ -139,10 +133,11 @@ class PlantSimulator:
             for _ in range(n):
                 p, v = rk4_step(p, v, h, accel)
             check_pose(p, params)
-            check_joints(igm(p, params), params)
+            rho = leg_radii(p, params)
+            check_joints((p[0] + rho[0], p[1] + rho[1], p[2] + rho[2]), params)
         except (WorkspaceError, ValueError, ZeroDivisionError, OverflowError) as err:
             raise WorkspaceError(f"the platform left the workspace: {err}") from err
-        self.p, self.pd = p, v
+        self._set_state(p, v, rho)
         self.measure()
 
     def measure(self) -> None:
