@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from orthoglide_control.analysis import closed_loop_poles, is_stable
-from orthoglide_control.designs import CONTROLLERS, DEFAULTS, design, load_design
+from orthoglide_control.designs import DEFAULTS, design, load_design
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 

@@ -108,7 +108,7 @@ def test_velocity_and_acceleration_match_finite_differences(shape):
     h = 1e-5
     for t in np.linspace(traj.start_delay - 0.005, traj.end_time + 0.005, 97):
         t = float(t)
-        p0, p1, p2 = traj.position(t - h), traj.position(t), traj.position(t + h)
+        p0, p2 = traj.position(t - h), traj.position(t + h)
         v0, v2 = traj.velocity(t - h), traj.velocity(t + h)
         v_fd = (np.subtract(p2, p0)) / (2 * h)
         a_fd = (np.subtract(v2, v0)) / (2 * h)
