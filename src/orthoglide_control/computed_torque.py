@@ -46,8 +46,8 @@ class ComputedTorqueController:
     >>> from orthoglide_control.ctc import ctc_rst
     >>> ctrl = ComputedTorqueController(ctc_rst(), RobotParameters.nominal(), preview_steps=10)
     >>> L = 0.31058
-    >>> [round(f, 3) for f in ctrl.forces((L, L, L), (0.0, 0.0, 0.0), (L, L, L))]  # gravity only
-    [0.0, 131.454, 0.0]
+    >>> [round(f, 3) for f in ctrl.forces((L, L, L), (0.0, 0.0, 0.0), (L, L, L))]  # gravity: g·7.4 kg
+    [0.0, 72.594, 0.0]
     """
 
     def __init__(self, rst: RstController, model: RobotParameters, preview_steps: int,

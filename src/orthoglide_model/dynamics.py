@@ -2,7 +2,9 @@
 
 Mechanical model (physically consistent, energy-conserving):
 
-- per axis a carriage plus the reflected rotor/screw inertia, ``m_a``, translating along e_i;
+- per axis a carriage plus the reflected rotor/screw inertia, ``m_a``, translating along e_i; only
+  the carriage ``m_c`` has weight: the reflected mass is the rotor's and the screw's rotary inertia
+  seen along the axis, and they do not rise with the carriage (DESIGN.md §2);
 - per leg a slender bar of mass ``m_l`` between the carriage B_i = q_i e_i and the platform C = p,
   kinetic energy ``m_l/6 (v_B² + v_B·v_C + v_C²)``, centre of mass at mid-length;
 - the platform (with tool and the optional extra load) of mass ``m_p``;
@@ -57,12 +59,17 @@ def friction_force(qd: Sequence[float], params: RobotParameters) -> Vec3:
 
 
 def _masses(params: RobotParameters, load_mass: float) -> tuple[float, float, float, float, float]:
-    """(m_q, μ, m_P, gravity force on the y actuator [N], gravity force on the platform [N])."""
+    """(m_q, μ, m_P, gravity force on the y actuator [N], gravity force on the platform [N]).
+
+    The inertia along an axis is the carriage plus the reflected rotor/screw mass, m_a; the weight
+    on the y actuator is the carriage's alone (``G_q = g (m_c + m_l/2)``): the reflected mass is a
+    rotary inertia of parts that do not rise with the carriage.
+    """
     ml = params.leg_mass
     ma = params.actuator_mass
     mp = params.platform_mass + load_mass
     g = params.gravity
-    return (ma + ml / 3.0, ml / 6.0, mp + ml, g * (ma + 0.5 * ml), g * (mp + 1.5 * ml))
+    return (ma + ml / 3.0, ml / 6.0, mp + ml, g * (params.carriage_mass + 0.5 * ml), g * (mp + 1.5 * ml))
 
 
 def _solve_sym3(a, b, c, d, e, f, r1, r2, r3) -> Vec3:
@@ -256,7 +263,11 @@ def mass_matrix(q: Sequence[float], params: RobotParameters, load_mass: float = 
 
 def mechanical_energy(p: Sequence[float], pd: Sequence[float], params: RobotParameters,
                       load_mass: float = 0.0) -> float:
-    """Kinetic plus potential energy [J] (potential zero at q_2 = 0, p_y = 0)."""
+    """Kinetic plus potential energy [J] (potential zero at q_2 = 0, p_y = 0).
+
+    The potential energy counts the carriages, the legs and the platform; the reflected rotor/screw
+    mass has none (it does not rise with the carriage).
+    """
     rho = leg_radii(p, params)
     K = inverse_jacobian_from_radii(p, rho)
     qd = matvec3(K, pd)
@@ -273,10 +284,11 @@ def gravity_compensation(p: Sequence[float], params: RobotParameters, load_mass:
     Examples
     --------
     At the isotropic point J = I: the y actuator carries the whole weight, 9.81 m/s² times its
-    carriage and rotor (8 kg), half of its leg, half of the three legs and the platform (13.4 kg).
+    carriage (2 kg), its own leg (1.2 kg), half of each other leg (0.6 + 0.6 kg) and the platform
+    (3 kg): 7.4 kg. The reflected rotor/screw mass (6 kg) is inertia only, it has no weight.
 
     >>> from orthoglide_model import RobotParameters
     >>> [round(f, 3) for f in gravity_compensation((0.0, 0.0, 0.0), RobotParameters.nominal())]
-    [0.0, 131.454, 0.0]
+    [0.0, 72.594, 0.0]
     """
     return inverse_dynamics(igm(p, params), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), params, load_mass)

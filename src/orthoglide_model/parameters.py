@@ -75,7 +75,8 @@ class RobotParameters:
     carriage_mass : float
         Linear-actuator carriage, per axis [kg].
     rotor_mass : float
-        Rotor and ball-screw inertia reflected to the actuator axis, per axis [kg].
+        Rotor and ball-screw inertia reflected to the actuator axis, per axis [kg]: inertia along
+        the axis only, no weight (rotor and screw do not rise with the carriage).
     leg_mass : float
         One leg m_l [kg], modelled as a slender bar between carriage and platform
         (kinetic energy m_l/6 (v_B² + v_B·v_C + v_C²)).

@@ -11,7 +11,7 @@ from orchestration import FmuComponent, FmuError
 FMUS = ("OrthoglidePlant", "CtcController", "GpcController", "RgpcController", "TrajectoryGenerator")
 TE = 2.5e-3
 L = 0.31058
-HOLD = {"force_2": 131.454}  # gravity compensation of the nominal plant at the isotropic point
+HOLD = {"force_2": 72.594}  # gravity compensation of the nominal plant at the isotropic point: g·7.4 kg [N]
 CONTROLLER_INPUTS = {**{f"q_ref_preview_{i}": L + 1e-4 for i in (1, 2, 3)},
                      **{f"q_meas_{i}": L for i in (1, 2, 3)}}
 

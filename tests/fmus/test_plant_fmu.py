@@ -48,6 +48,18 @@ def test_gravity_compensation_holds_the_initial_pose(plant_fmu):
         assert np.abs(r[axis] - value).max() < 1e-9
 
 
+def test_holding_at_the_isotropic_point_needs_the_weight_without_the_rotor(plant_fmu):
+    """g·7.4 kg = 72.594 N on force_2 holds the platform: the reflected rotor mass has no weight."""
+    params = {"position_noise_variance": 0.0}
+    hold = run_plant(plant_fmu, 200, lambda t, y: (0.0, 72.594, 0.0), params)
+    assert np.abs(hold["y"]).max() < 1e-9
+    heavy = run_plant(plant_fmu, 200, lambda t, y: (0.0, 72.594, 0.0), {**params, "rotor_mass": 12.0})
+    assert np.abs(heavy["y"]).max() < 1e-9  # twice the rotor inertia, same weight
+    above = run_plant(plant_fmu, 200, lambda t, y: (0.0, 72.594 + 0.1, 0.0), params)
+    below = run_plant(plant_fmu, 200, lambda t, y: (0.0, 72.594 - 0.1, 0.0), params)
+    assert above["y"][-1] > 1e-6 and below["y"][-1] < -1e-6  # 0.1 N either way moves it
+
+
 def test_zero_force_falls_along_y(plant_fmu):
     r = run_plant(plant_fmu, 40, lambda t, y: (0.0, 0.0, 0.0), {"position_noise_variance": 0.0})
     assert np.all(np.diff(r["y"][1:]) < 0)
@@ -56,7 +68,7 @@ def test_zero_force_falls_along_y(plant_fmu):
 
 
 def test_constant_force_matches_solve_ivp(plant_fmu):
-    force = (40.0, 170.0, -30.0)
+    force = (40.0, 110.0, -30.0)  # y: 37 N above the 72.6 N weight
     steps, h = 60, 2.5e-3
     r = run_plant(plant_fmu, steps, lambda t, y: force, {"position_noise_variance": 0.0})
     sol = solve_ivp(lambda t, s: [*s[3:], *platform_acceleration(s[:3], s[3:], force, NOMINAL)],
@@ -67,7 +79,7 @@ def test_constant_force_matches_solve_ivp(plant_fmu):
 
 
 def test_perturbed_parameters_change_the_motion(plant_fmu):
-    force = lambda t, y: (0.0, 140.0, 0.0)
+    force = lambda t, y: (0.0, 80.0, 0.0)  # between the nominal weight 72.6 N and the perturbed 87.3 N
     a = run_plant(plant_fmu, 40, force, {"position_noise_variance": 0.0})
     b = run_plant(plant_fmu, 40, force, {"position_noise_variance": 0.0, "platform_mass_error": 0.5,
                                          "leg_length_error_1": 2e-4})
@@ -115,7 +127,7 @@ def test_bad_parameters_end_with_a_logged_message(plant_fmu, parameters, pattern
 
 
 def test_leaving_the_workspace_stops_with_a_message(plant_fmu):
-    with pytest.raises(FmuError, match=r"(?s)fmi2DoStep failed at t = .*at t = 0.1925 s: the platform left the workspace"):
+    with pytest.raises(FmuError, match=r"(?s)fmi2DoStep failed at t = .*at t = 0.295 s: the platform left the workspace"):
         run_plant(plant_fmu, 400, lambda t, y: (0.0, 0.0, 0.0))
 
 

@@ -115,7 +115,7 @@ def test_hold(trajectory_fmu):
                             r"= 10 \* 0.0025 s = 0.025 s"),
     ({"size": 0.2}, r"leaves the workspace .*p_y = .* m is outside the workspace cube"),
     ({"max_acceleration": 5.0, "force_limit": 150.0}, r"max_acceleration = 5 m/s2 .* needs an actuator "
-                                                      r"force of 21\d N .* beyond force_limit = 150 N"),
+                                                      r"force of 157\.\d N .* beyond force_limit = 150 N"),
     ({"max_acceleration": 0.0}, r"max_acceleration = 0.0 m/s2 is outside the allowed range"),
 ])
 def test_bad_parameters_are_refused_with_a_message(trajectory_fmu, parameters, pattern):

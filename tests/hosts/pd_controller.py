@@ -18,7 +18,7 @@ class PdTestController(Fmi2Slave):
         super().__init__(**kwargs)
         self.kp = 3.0e4          # [N/m]
         self.kd = 1.2e3          # [N.s/m]
-        self.gravity_force = 131.454  # [N] on the y actuator (axis 2) at rest
+        self.gravity_force = 72.594  # [N] on the y actuator (axis 2) at rest: g·7.4 kg
         for i in (1, 2, 3):
             for name, start in ((f"q_ref_preview_{i}", 0.31058), (f"q_meas_{i}", 0.31058), (f"qd_meas_{i}", 0.0)):
                 setattr(self, name, start)

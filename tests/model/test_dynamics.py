@@ -62,12 +62,38 @@ def test_mass_matrix_is_symmetric_positive_definite_and_consistent(p):
 
 
 def test_static_force_at_the_isotropic_point_is_the_gravity_load_on_y():
-    ma, ml, mp, g = P.actuator_mass, P.leg_mass, P.platform_mass, P.gravity
-    # y carriage + rotor, half of each of the three legs at the platform end, half of the y leg at the
-    # carriage end, the platform: J = I at the isotropic point, so all of it rests on actuator y.
-    weight = g * (ma + 0.5 * ml + 1.5 * ml + mp)
+    # J = I at the isotropic point, so the whole weight rests on actuator y: g times its carriage 2 kg,
+    # its own leg 1.2 kg, half of each other leg 0.6 + 0.6 kg and the platform 3 kg = 7.4 kg. The
+    # reflected rotor/screw mass (6 kg) is inertia only and weighs nothing.
+    assert gravity_compensation((0.0, 0.0, 0.0), P) == pytest.approx((0.0, 72.6, 0.0), abs=0.1)
+    mc, ml, mp, g = P.carriage_mass, P.leg_mass, P.platform_mass, P.gravity
+    weight = g * (mc + ml + 2 * 0.5 * ml + mp)
     assert gravity_compensation((0.0, 0.0, 0.0), P) == pytest.approx((0.0, weight, 0.0), abs=1e-12)
     assert gravity_compensation((0.0, 0.0, 0.0), P, load_mass=1.0)[1] == pytest.approx(weight + g)
+
+
+def test_reflected_rotor_mass_adds_inertia_but_no_weight():
+    heavy = P.replace(rotor_mass=2.0 * P.rotor_mass)
+    q = igm((0.0, 0.0, 0.0), P)
+    assert gravity_compensation((0.0, 0.0, 0.0), heavy) == pytest.approx(gravity_compensation((0.0, 0.0, 0.0), P),
+                                                                         abs=1e-12)
+    A, A_heavy = np.array(mass_matrix(q, P)), np.array(mass_matrix(q, heavy))
+    assert A_heavy - A == pytest.approx(P.rotor_mass * np.eye(3), abs=1e-12)
+
+
+def test_energy_is_conserved_with_gravity_and_a_heavy_rotor():
+    """Potential energy and weight agree: a wrong weight of the rotor would break this balance."""
+    model = FRICTIONLESS.replace(rotor_mass=20.0)
+
+    def rhs(t, s):
+        return [*s[3:], *platform_acceleration(s[:3], s[3:], (0.0, 0.0, 0.0), model)]
+
+    s0 = [0.0, 0.02, 0.0, 0.0, 0.5, 0.0]
+    sol = solve_ivp(rhs, (0.0, 0.08), s0, rtol=1e-11, atol=1e-13, dense_output=True)
+    energies = [mechanical_energy(s[:3], s[3:], model) for s in sol.sol(np.linspace(0, 0.08, 50)).T]
+    heights = sol.sol(np.linspace(0, 0.08, 50))[1]
+    assert np.ptp(heights) > 0.01  # the platform rises and falls under gravity
+    assert np.ptp(energies) < 1e-8 * energies[0] + 1e-9
 
 
 def test_gravity_compensation_holds_the_platform():

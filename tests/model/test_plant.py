@@ -10,7 +10,7 @@ from orthoglide_model import ParameterError, PlantSimulator, RobotParameters, Wo
 from orthoglide_model.integrator import substep_count
 
 P = RobotParameters.nominal()
-FORCE = (30.0, 160.0, -25.0)
+FORCE = (30.0, 100.0, -25.0)  # y: 27 N above the 72.6 N weight, so the platform rises within the cube
 
 
 def test_substep_count_accepts_any_step():
@@ -36,7 +36,7 @@ def test_load_step_changes_the_motion_only_after_load_time():
         g = plant.params.gravity
         ys = []
         for k in range(40):
-            plant.step(k * 2.5e-3, 2.5e-3, (0.0, 131.454, 0.0))
+            plant.step(k * 2.5e-3, 2.5e-3, (0.0, 72.594, 0.0))  # g·7.4 kg
             ys.append(plant.p[1])
         return np.array(ys), g
 

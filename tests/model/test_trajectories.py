@@ -139,7 +139,8 @@ def test_paper_cases_are_feasible_within_400_N():
     for shape in ("triangle", "circle"):
         for a_max in (1.0, 5.0):
             peak = check_feasible(make_trajectory(shape, a_max, SIZE), NOMINAL, force_limit=400.0)
-            assert 100.0 < peak < 400.0  # gravity on the y axis alone needs more than 100 N
+            # rising along y, the y actuator carries the weight (g·7.4 kg = 72.6 N) plus Coulomb friction
+            assert 72.6 + NOMINAL.coulomb_friction < peak < 400.0
 
 
 @pytest.mark.parametrize("kwargs, error, pattern", [
@@ -148,7 +149,7 @@ def test_paper_cases_are_feasible_within_400_N():
     ({"shape": "circle", "center": (0.06, 0.0, 0.0)}, WorkspaceError,
      r"circle \(diameter .*centred at \(0\.06, 0, 0\) m leaves the workspace.*p_x = 0\.08(5|49+\d*) m is outside"),
     ({"max_acceleration": 5.0, "force_limit": 150.0}, ParameterError,
-     r"max_acceleration = 5 m/s2 on the triangle .* needs an actuator force of 21\d N \(axis 2, "
+     r"max_acceleration = 5 m/s2 on the triangle .* needs an actuator force of 157\.\d N \(axis 2, "
      r"t = .* s\), beyond force_limit = 150 N"),
 ])
 def test_infeasible_figures_are_refused(kwargs, error, pattern):
