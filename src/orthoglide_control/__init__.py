@@ -2,16 +2,18 @@
 
 Only :mod:`orthoglide_control.rst` (standard library only) is imported eagerly, because the
 controller FMUs import this package at run time. The design modules (``ctc``, ``gpc``,
-``youla``, ``analysis``, ``designs``) are imported on first attribute access.
+``youla``, ``analysis``, ``frequency``, ``templates``, ``designs``) are imported on first attribute
+access.
 """
 
 from importlib import import_module
 
 from .rst import RstController, RstFilter
 
-__all__ = ["RstController", "RstFilter", "ctc", "gpc", "youla", "analysis", "designs"]
+__all__ = ["RstController", "RstFilter", "ctc", "gpc", "youla", "analysis", "frequency", "templates",
+           "designs"]
 
-_LAZY = {"ctc", "gpc", "youla", "analysis", "designs"}
+_LAZY = {"ctc", "gpc", "youla", "analysis", "frequency", "templates", "designs"}
 
 
 def __getattr__(name):

@@ -25,8 +25,8 @@ from scipy.signal import lfilter
 
 from .rst import RstController
 
-__all__ = ["YoulaDesignError", "youla_robustify", "YoulaProblem", "youla_problem",
-           "DEFAULT_YD_UPPER", "DEFAULT_YD_LOWER"]
+__all__ = ["YoulaDesignError", "youla_robustify", "YoulaProblem", "youla_problem", "envelope",
+           "noise_realisation", "DEFAULT_YD_UPPER", "DEFAULT_YD_LOWER"]
 
 #: Upper envelope of the y/d step response: ((t_end [s], bound [-]), ...), t < t_end.
 DEFAULT_YD_UPPER = ((0.006, 1.0), (0.030, 0.6), (0.090, 0.15), (math.inf, 0.02))
@@ -50,7 +50,7 @@ def _add(a, b) -> np.ndarray:
     return np.pad(a, (0, n - len(a))) + np.pad(b, (0, n - len(b)))
 
 
-def _envelope(spec, t: np.ndarray, name: str) -> np.ndarray:
+def envelope(spec, t: np.ndarray, name: str) -> np.ndarray:
     """Piecewise-constant bound from ((t_end, value), ...); bound applies for t < t_end."""
     spec = [(math.inf if te is None else float(te), float(v)) for te, v in spec]
     if not spec or spec[-1][0] != math.inf:
@@ -61,6 +61,13 @@ def _envelope(spec, t: np.ndarray, name: str) -> np.ndarray:
     for i, ti in enumerate(t):
         out[i] = next(v for te, v in spec if ti < te)
     return out
+
+
+def noise_realisation(samples: int, variance: float, seed: int) -> np.ndarray:
+    """The fixed white-noise realisation b(t) [m] of the u/b template: ``samples`` values of
+    variance ``variance`` [m²] from ``numpy.random.default_rng(seed)``."""
+    rng = np.random.default_rng(int(seed))
+    return math.sqrt(float(variance)) * rng.standard_normal(int(samples))
 
 
 def _freq_grid(n_freq: int) -> np.ndarray:
@@ -131,8 +138,7 @@ def youla_problem(base: RstController, A, B, deg_N=4, D_pole=0.6, deg_D=5,
     """Build the affine maps of the robustification problem (no optimisation)."""
     Te = base.Te
     D = _poly(*([[1.0, -float(D_pole)]] * int(deg_D)))
-    rng = np.random.default_rng(noise_seed)
-    noise = math.sqrt(noise_variance) * rng.standard_normal(int(noise_samples))
+    noise = noise_realisation(noise_samples, noise_variance, noise_seed)
     steps = int(round(horizon / Te))
     W = (np.asarray(W[0], float), np.asarray(W[1], float))
     return YoulaProblem(base, A, B, D, W, _freq_grid(int(n_freq)), steps, noise).build(int(deg_N))
@@ -243,7 +249,7 @@ def youla_robustify(base: RstController, A, B, deg_N: int = 4, D_pole: float = 0
     prob = youla_problem(base, A, B, deg_N, D_pole, deg_D, W, noise_samples, noise_variance,
                          noise_seed, n_freq, horizon)
     t = np.arange(prob.t_steps) * base.Te
-    env = (_envelope(yd_upper, t, "yd_upper"), _envelope(yd_lower, t, "yd_lower"))
+    env = (envelope(yd_upper, t, "yd_upper"), envelope(yd_lower, t, "yd_lower"))
     if np.any(env[1] > env[0]):
         raise ValueError("yd_lower must lie below yd_upper at every time")
     status, n, gamma = _solve(prob, env, float(noise_bound), solver)
