@@ -36,8 +36,8 @@ def _best(fn, repeat: int) -> float:
 
 def closed_loop(repeat: int) -> dict:
     from orchestration import Master
-    from orthoglide.direct import direct_loop
-    from orthoglide.scenarios import Scenario, build_system
+    from orthoglide.simulation.direct import direct_loop
+    from orthoglide.simulation.scenarios import Scenario, build_system
     from orthoglide_control.designs import design
 
     out = {}
@@ -79,7 +79,7 @@ def rgpc_design(repeat: int) -> dict:
 def campaign() -> dict:
     import tempfile
 
-    from orthoglide.campaign import run_paper_campaign
+    from orthoglide.campaigns.paper import run_paper_campaign
 
     out = {}
     for jobs in (1, 2):
@@ -94,7 +94,7 @@ def optional_parts() -> dict:
     """Monte Carlo throughput and ecos timing, measured by their modules' own bench hooks."""
     import tempfile
 
-    from orthoglide.montecarlo import MonteCarloConfig, run_montecarlo
+    from orthoglide.campaigns.montecarlo import MonteCarloConfig, run_montecarlo
 
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -115,9 +115,9 @@ def hosts_against_master() -> dict:
     import tempfile
 
     from orchestration import Master
-    from orthoglide.hosts import host_available, run_host
-    from orthoglide.scenarios import Scenario, build_system
-    from orthoglide.ssp import export_ssp
+    from orthoglide.interop.hosts import host_available, run_host
+    from orthoglide.simulation.scenarios import Scenario, build_system
+    from orthoglide.interop.ssp import export_ssp
 
     sc = Scenario(controller="gpc", trajectory="triangle", max_acceleration=1.0, exchange="jacobi",
                   fmu_dir=str(ROOT / "fmus"))

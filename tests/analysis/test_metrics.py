@@ -1,4 +1,4 @@
-"""Metrics on hand-computed signals (orthoglide.metrics)."""
+"""Metrics on hand-computed signals (orthoglide.analysis.metrics)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from orthoglide import metrics
-from orthoglide.metrics import (
+from orthoglide.analysis import metrics
+from orthoglide.analysis.metrics import (
     MissingColumnsError,
     RunMetrics,
     force_noise_rms,

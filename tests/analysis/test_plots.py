@@ -1,4 +1,4 @@
-"""Figures from small synthetic results (orthoglide.plots): PNGs written, clear errors."""
+"""Figures from small synthetic results (orthoglide.analysis.plots): PNGs written, clear errors."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from orthoglide.metrics import MissingColumnsError
-from orthoglide.plots import (
+from orthoglide.analysis.metrics import MissingColumnsError
+from orthoglide.analysis.plots import (
     plot_force_noise,
     plot_load_step,
     plot_rmse_vs_acceleration,

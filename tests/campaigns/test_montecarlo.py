@@ -1,4 +1,4 @@
-"""Monte Carlo campaign (orthoglide.montecarlo): seeded draws, a real 2-worker Dask LocalCluster end to
+"""Monte Carlo campaign (orthoglide.campaigns.montecarlo): seeded draws, a real 2-worker Dask LocalCluster end to
 end, a failing sample reported with its parameters, --resume, and the command-line checks."""
 
 from __future__ import annotations
@@ -11,8 +11,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from orthoglide import montecarlo as mc
-from orthoglide.montecarlo import (METRICS, PARAMETER_RANGES, MonteCarloConfig, MonteCarloError, draw_sample,
+from orthoglide.campaigns.montecarlo import statistics as mc_statistics
+from orthoglide.campaigns.montecarlo import worker as mc_worker
+from orthoglide.cli.campaign import add_montecarlo_arguments, run_montecarlo_from_args
+from orthoglide.campaigns.montecarlo import (METRICS, PARAMETER_RANGES, MonteCarloConfig, MonteCarloError, draw_sample,
                                    run_montecarlo)
 
 
@@ -42,10 +44,10 @@ def test_draws_are_reproducible_within_ranges_and_independent_of_n():
 
 
 def test_quantiles_keep_unsettled_runs():
-    assert mc._quantile(np.array([1.0, 2.0, 3.0]), 0.5) == 2.0
-    assert mc._quantile(np.array([0.1, math.inf, math.inf]), 0.95) == math.inf
-    assert mc._quantile(np.array([0.1, 0.2, math.inf]), 0.5) == 0.2
-    assert math.isnan(mc._quantile(np.array([]), 0.5))
+    assert mc_statistics._quantile(np.array([1.0, 2.0, 3.0]), 0.5) == 2.0
+    assert mc_statistics._quantile(np.array([0.1, math.inf, math.inf]), 0.95) == math.inf
+    assert mc_statistics._quantile(np.array([0.1, 0.2, math.inf]), 0.5) == 0.2
+    assert math.isnan(mc_statistics._quantile(np.array([]), 0.5))
 
 
 # -- a real cluster ----------------------------------------------------------------------------------
@@ -110,7 +112,7 @@ def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp
     from distributed import Client
 
     with Client(cluster) as client:
-        folders = client.run(lambda: dict(mc._WORKER_FMU_DIRS))
+        folders = client.run(lambda: dict(mc_worker._WORKER_FMU_DIRS))
     assert len(folders) == 2 and all(len(f) == 1 for f in folders.values())
 
     # an interrupted campaign: one finished task lost, the tables gone; --resume computes only the
@@ -136,7 +138,7 @@ def _campaign_parser() -> argparse.ArgumentParser:
     parser.add_argument("kind", choices=("paper", "montecarlo"))
     parser.add_argument("--out", default="results/paper")
     parser.add_argument("--fmus", default="fmus")
-    mc.add_montecarlo_arguments(parser)
+    add_montecarlo_arguments(parser)
     return parser
 
 
@@ -145,7 +147,7 @@ def test_command_line_on_an_existing_scheduler(cluster, fmu_dir, tmp_path, capsy
         ["montecarlo", "--samples", "1", "--controllers", "ctc", "--trajectory", "circle",
          "--max-acceleration", "5", "--scheduler", cluster.scheduler_address, "--fmus", str(fmu_dir),
          "--out", str(tmp_path / "cli")])
-    assert mc.run_montecarlo_from_args(args) == 0
+    assert run_montecarlo_from_args(args) == 0
     assert "runs/s" in capsys.readouterr().out
     samples = pd.read_csv(tmp_path / "cli" / "samples.csv")
     assert list(samples["controller"]) == ["ctc"] and samples["rmse_m"].iloc[0] > 0
@@ -181,7 +183,7 @@ def test_command_line_usage_errors_exit_2(extra, message, fmu_dir, tmp_path, cap
     if "--out" not in extra:
         extra += ["--out", str(tmp_path / "out")]
     args = _campaign_parser().parse_args(["montecarlo", *extra])
-    assert mc.run_montecarlo_from_args(args) == 2
+    assert run_montecarlo_from_args(args) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
 

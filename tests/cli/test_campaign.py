@@ -3,8 +3,8 @@
 import pandas as pd
 import pytest
 
-from orthoglide.campaign import run_paper_campaign
-from orthoglide.report import evaluate_claims, markdown_table
+from orthoglide.campaigns.paper import run_paper_campaign
+from orthoglide.analysis.report import evaluate_claims, markdown_table
 
 METRICS_COLUMNS = ["trajectory", "controller", "max_acceleration_mps2", "rmse_m", "max_error_m",
                    "force_noise_rms_N", "force_peak_N"]
@@ -83,7 +83,7 @@ def test_markdown_table_escapes_pipes():
 
 def test_runs_are_byte_identical_across_job_counts(fmu_dir, tmp_path, campaign):
     """Same inputs and seed: the same bytes, whether run on 1 or 2 processes (or in the campaign)."""
-    from orthoglide.campaign import paper_jobs, run_jobs
+    from orthoglide.campaigns.paper import paper_jobs, run_jobs
 
     out, _ = campaign
     jobs, _ = paper_jobs(str(fmu_dir), tmp_path / "designs", quick=True)

@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from orthoglide.design_cli import add_design_parser, run_design
+from orthoglide.cli.design import add_design_parser, run_design
 
 
 def parser():

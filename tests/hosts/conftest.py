@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from orthoglide.scenarios import Scenario
+from orthoglide.simulation.scenarios import Scenario
 
 #: triangle at 2 m/s², 40 samples of 2.5 ms (>= 10 steps: ecos crashes below; the figure starts
 #: after the 50 ms rest), paper noise and
@@ -22,7 +22,7 @@ def short_scenario(controller: str, fmu_dir: Path, **changes) -> Scenario:
 
 def require_host(host: str) -> None:
     """Skip only when the host's package truly cannot be used here, and say why."""
-    from orthoglide.hosts import host_available
+    from orthoglide.interop.hosts import host_available
 
     ok, reason = host_available(host)
     if not ok:
@@ -32,8 +32,8 @@ def require_host(host: str) -> None:
 @pytest.fixture(scope="session")
 def host_cases(fmu_dir, tmp_path_factory):
     """controller -> (SSP for a Jacobi host, `orthoglide run --exchange jacobi` CSV)."""
-    from orthoglide.runner import run_scenario
-    from orthoglide.ssp import export_ssp
+    from orthoglide.simulation.runner import run_scenario
+    from orthoglide.interop.ssp import export_ssp
 
     folder = tmp_path_factory.mktemp("host_cases")
     cases = {}

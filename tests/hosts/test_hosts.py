@@ -20,9 +20,9 @@ import pandas as pd
 import pytest
 
 from conftest import CONTROLLERS, require_host, short_scenario
-from orthoglide.compare import compare_files
-from orthoglide.hosts import HostError, run_host
-from orthoglide.ssp import export_ssp
+from orthoglide.analysis.compare import compare_files
+from orthoglide.interop.hosts import HostError, run_host
+from orthoglide.interop.ssp import export_ssp
 
 TOLERANCE = {"fmpy-ssp": dict(rtol=1e-12, atol=1e-12), "ecos": dict(rtol=1e-9, atol=1e-6),
              "libcosim": dict(rtol=1e-9, atol=1e-9)}
@@ -75,7 +75,7 @@ def test_gpc_without_the_delay_design_tracks_worse_in_a_jacobi_host(fmu_dir, tmp
                        tmp_path / "wrong.ssp", host="fmpy-ssp")
     run_host("fmpy-ssp", right, out=tmp_path / "right.csv", timeout=120)
     run_host("fmpy-ssp", wrong, out=tmp_path / "wrong.csv", timeout=120)
-    from orthoglide.runner import run_scenario
+    from orthoglide.simulation.runner import run_scenario
 
     run_scenario(short_scenario("gpc", fmu_dir, **long), tmp_path / "ordered.csv")
     rms_right, rms_wrong = _tracking_rms(tmp_path / "right.csv"), _tracking_rms(tmp_path / "wrong.csv")
@@ -87,7 +87,7 @@ def test_gpc_without_the_delay_design_tracks_worse_in_a_jacobi_host(fmu_dir, tmp
 @pytest.mark.parametrize("host", ["fmpy-ssp", "ecos", "libcosim"])
 def test_a_foreign_pd_controller_closes_the_loop_in_our_master_and_in_a_host(host, fmu_dir, tmp_path):
     from pd_controller import build_pd_fmu
-    from orthoglide.runner import run_scenario
+    from orthoglide.simulation.runner import run_scenario
 
     require_host(host)
     fmu = build_pd_fmu(tmp_path / "pd")
@@ -151,7 +151,7 @@ def test_a_run_over_its_time_limit_is_killed(host_cases):
 
 
 def test_host_run_command_reports_errors_with_exit_code_1(tmp_path, capsys):
-    from orthoglide.host_cli import add_host_run_parser
+    from orthoglide.cli.hosts import add_host_run_parser
 
     parser = argparse.ArgumentParser(prog="orthoglide")
     add_host_run_parser(parser.add_subparsers(dest="command"))

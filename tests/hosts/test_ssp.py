@@ -10,8 +10,8 @@ import pytest
 from fmpy.ssp.ssd import read_ssd
 
 from conftest import short_scenario
-from orthoglide.scenarios import build_system
-from orthoglide.ssp import HOSTS, SspError, export_ssp, read_ssp
+from orthoglide.simulation.scenarios import build_system
+from orthoglide.interop.ssp import HOSTS, SspError, export_ssp, read_ssp
 
 UNITS = {"q_ref_preview": "m", "q_meas": "m", "qd_meas": "m/s", "force": "N"}
 
@@ -94,7 +94,7 @@ def test_bad_requests_are_refused(fmu_dir, tmp_path):
 
 
 def test_export_ssp_command(fmu_dir, tmp_path, capsys):
-    from orthoglide.host_cli import add_export_ssp_parser
+    from orthoglide.cli.hosts import add_export_ssp_parser
 
     parser = argparse.ArgumentParser(prog="orthoglide")
     add_export_ssp_parser(parser.add_subparsers(dest="command"))

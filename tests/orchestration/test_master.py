@@ -12,8 +12,8 @@ from fmpy.util import read_csv
 
 import orchestration.master as master_module
 from orchestration import ComponentSpec, Connection, FmuComponent, FmuError, Master, SpecError, SystemSpec
-from orthoglide.direct import direct_loop
-from orthoglide.scenarios import Scenario, build_system
+from orthoglide.simulation.direct import direct_loop
+from orthoglide.simulation.scenarios import Scenario, build_system
 
 TE = 2.5e-3
 
@@ -64,7 +64,7 @@ def test_stop_time_must_be_a_multiple_of_the_step(scenario):
 
 
 def test_results_are_readable_and_carry_a_sidecar(scenario, tmp_path):
-    from orthoglide.runner import run_scenario
+    from orthoglide.simulation.runner import run_scenario
 
     out = tmp_path / "run.csv"
     run_scenario(scenario, out)

@@ -1,7 +1,7 @@
 """The paper's experiments (§5-6) as one campaign: runs in parallel processes, then the tables,
 the figures and a report that sets each claim of the paper beside what was measured.
 
-Runs (each a :class:`~orthoglide.scenarios.Scenario` through the FMPy master):
+Runs (each a :class:`~orthoglide.simulation.scenarios.Scenario` through the FMPy master):
 
 - tracking: triangle and circle at peak accelerations 1..5 m/s², CTC/GPC/RGPC, with the paper-style
   uncertainty and friction, once with the sensor noise (variance 1e-9 m²) and once without, so that
@@ -28,8 +28,9 @@ import pandas as pd
 
 from orchestration.results import atomic_write_text, ensure_writable_folder
 
-from . import metrics as M
-from .scenarios import Scenario, reference_trajectory
+from ..analysis import metrics as M
+from ..progress import progress_callback
+from ..simulation.scenarios import Scenario, reference_trajectory
 
 __all__ = ["RunJob", "paper_jobs", "run_jobs", "run_paper_campaign", "TRADEOFF_SETTINGS",
            "ACCELERATIONS", "CONTROLLERS", "SHAPES", "LOAD_MASS", "LOAD_TIME"]
@@ -149,7 +150,7 @@ def paper_jobs(fmu_dir: str, designs_dir: Path, quick: bool = False) -> tuple[li
 
 def _run_one(job: RunJob, runs_dir: str) -> tuple[str, str | None]:
     """Worker: simulate one job into ``runs_dir/<key>.csv``; returns (key, error or None)."""
-    from .runner import run_scenario
+    from ..simulation.runner import run_scenario
 
     try:
         run_scenario(job.scenario, Path(runs_dir) / f"{job.key}.csv", reuse_extraction=True)
@@ -252,7 +253,7 @@ def tradeoff_table(designs: Mapping[str, str | None], jobs: list[RunJob], runs_d
 
 def draw_figures(out: Path, runs_dir: Path, ok: set[str], metrics: pd.DataFrame,
                  tradeoff: pd.DataFrame) -> dict[str, Path]:
-    from . import plots as P
+    from ..analysis import plots as P
 
     figures = {}
     for shape in SHAPES:
@@ -277,14 +278,13 @@ def draw_figures(out: Path, runs_dir: Path, ok: set[str], metrics: pd.DataFrame,
 def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir: str = "fmus",
                        quick: bool = False) -> Path:
     """Run the campaign into ``out`` and return the path of ``REPORT.md``."""
-    from .cli import _progress_bar
-    from .report import write_report
+    from ..analysis.report import write_report
 
     out = ensure_writable_folder(out)  # an unwritable folder fails here, before any run
     runs_dir = out / "runs"
     all_jobs, designs = paper_jobs(fmu_dir, out / "designs", quick=quick)
     print(f"{len(all_jobs)} runs on {jobs} process(es) -> {runs_dir}")
-    status = run_jobs(all_jobs, runs_dir, jobs, progress=_progress_bar("campaign", unit="run", lines=True))
+    status = run_jobs(all_jobs, runs_dir, jobs, progress=progress_callback("campaign", unit="run", lines=True))
     ok = {k for k, e in status.items() if e is None}
     failures = {k: e for k, e in status.items() if e is not None}
     metrics = tracking_table(all_jobs, runs_dir, ok)

@@ -1,6 +1,6 @@
 """The closed loop of a scenario on the plain Python objects, without FMI.
 
-The same trajectory, controller law and plant as the FMUs of :func:`~orthoglide.scenarios.build_system`,
+The same trajectory, controller law and plant as the FMUs of :func:`~orthoglide.simulation.scenarios.build_system`,
 stepped in one Python loop: the reference for "the master adds no delay" (tests) and for the cost
 of the FMI layer (benchmark). ``delay = 1`` reproduces a Jacobi exchange.
 """

@@ -7,7 +7,7 @@ Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
   driver uses executable copies in a cache folder (``$XDG_CACHE_HOME/orthoglide-fmi/``);
   they need Debian's ``libtbb12`` (``scripts/install-system-deps.sh``);
 - native host: libpython preloaded and the Python environment exported
-  (:func:`~orthoglide.hosts.common.native_environment`);
+  (:func:`~orthoglide.interop.hosts.common.native_environment`);
 - parameters of the SSD's bindings are applied only with ``--parameterSet default``;
 - a run of fewer than 10 steps crashes (integer division by zero in its progress report): the
   driver runs at least 10 steps and keeps the ones asked for;

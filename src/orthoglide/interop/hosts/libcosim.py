@@ -52,7 +52,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
         result = Path(tmp) / "result.npz"
         columns = ",".join(system.columns)
-        command = [sys.executable, "-m", "orthoglide.hosts.libcosim", str(ssp), str(result), str(step_ns),
+        command = [sys.executable, "-m", "orthoglide.interop.hosts.libcosim", str(ssp), str(result), str(step_ns),
                    str(steps), columns]
         output, wall = run_process(HOST, command, tmp, _env(), timeout)
         if not result.exists():

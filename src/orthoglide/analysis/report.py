@@ -12,7 +12,7 @@ import pandas as pd
 
 from orchestration.results import atomic_write_text
 
-from .scenarios import PAPER_UNCERTAINTY
+from ..simulation.scenarios import PAPER_UNCERTAINTY
 
 __all__ = ["Claim", "evaluate_claims", "write_report", "markdown_table"]
 

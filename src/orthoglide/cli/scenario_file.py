@@ -1,4 +1,4 @@
-"""Scenario files: a JSON object whose keys are :class:`~orthoglide.scenarios.Scenario` fields.
+"""Scenario files: a JSON object whose keys are :class:`~orthoglide.simulation.scenarios.Scenario` fields.
 
 Used by ``orthoglide run --scenario FILE.json``; options given on the command line override the
 file. Every key and value is checked, with a message naming the key, its value and what is allowed.
@@ -10,7 +10,7 @@ import json
 import math
 from pathlib import Path
 
-from .scenarios import ScenarioError, TRAJECTORIES
+from ..simulation.scenarios import ScenarioError, TRAJECTORIES
 
 __all__ = ["load_scenario_file", "SCENARIO_KEYS"]
 

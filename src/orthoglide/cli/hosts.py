@@ -1,7 +1,7 @@
 """``orthoglide export-ssp`` and ``orthoglide host-run``: the FMUs in third-party hosts.
 
-Wired into :mod:`orthoglide.cli` by :func:`add_export_ssp_parser` and :func:`add_host_run_parser`.
-``export-ssp`` takes the scenario options of ``run`` (:func:`orthoglide.cli.add_scenario_options`)
+Wired into :mod:`orthoglide.cli.app` by :func:`add_export_ssp_parser` and :func:`add_host_run_parser`.
+``export-ssp`` takes the scenario options of ``run`` (:func:`orthoglide.cli.scenario_options.add_scenario_options`)
 except ``--exchange``: the target host decides it.
 """
 
@@ -10,12 +10,13 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .scenario_options import add_scenario_options, scenario_from_args
+
 __all__ = ["add_export_ssp_parser", "add_host_run_parser"]
 
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
-    from .cli import scenario_from_args
-    from .ssp import HOST_EXCHANGE, export_ssp
+    from ..interop.ssp import HOST_EXCHANGE, export_ssp
 
     args.exchange = HOST_EXCHANGE[args.host]
     scenario = scenario_from_args(args)
@@ -27,9 +28,7 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
 
 def add_export_ssp_parser(subparsers) -> argparse.ArgumentParser:
     """``orthoglide export-ssp``: write the SSP of a scenario for a host."""
-    from .ssp import HOSTS
-
-    from .cli import add_scenario_options
+    from ..interop.ssp import HOSTS
 
     p = subparsers.add_parser(
         "export-ssp", help="write the scenario as an SSP 1.0 package (FMUs, parameter set, connections) "
@@ -44,7 +43,7 @@ def add_export_ssp_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def _cmd_host_run(args: argparse.Namespace) -> int:
-    from .hosts import HostError, run_host
+    from ..interop.hosts import HostError, run_host
 
     try:
         run = run_host(args.host, args.ssp, out=args.out, stop_time=args.stop_time, proxy=args.proxy,
@@ -59,8 +58,8 @@ def _cmd_host_run(args: argparse.Namespace) -> int:
 
 def add_host_run_parser(subparsers) -> argparse.ArgumentParser:
     """``orthoglide host-run``: run an SSP in a third-party host and write our result CSV."""
-    from .hosts import HOST_MODULES
-    from .hosts.common import DEFAULT_TIMEOUT
+    from ..interop.hosts import HOST_MODULES
+    from ..interop.hosts.common import DEFAULT_TIMEOUT
 
     def positive(text: str) -> float:
         try:

@@ -1,12 +1,12 @@
 """Figures of the paper's §5-6 (Fig. 10-14 and the RGPC trade-off) from simulation results.
 
 Every function takes result DataFrames (columns ``time`` [s] and ``<component>.<variable>``,
-see :mod:`orthoglide.metrics`) or a metrics table, writes one PNG to ``out`` and returns
+see :mod:`orthoglide.analysis.metrics`) or a metrics table, writes one PNG to ``out`` and returns
 its path.  Figures are drawn with matplotlib's object-oriented API on an Agg canvas: no
 screen, no pyplot state, safe to call from worker processes.
 
 Lengths are plotted in mm, forces in N, times in s.  A missing column raises
-:class:`orthoglide.metrics.MissingColumnsError` (a :class:`ValueError`) naming it.
+:class:`orthoglide.analysis.metrics.MissingColumnsError` (a :class:`ValueError`) naming it.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from orthoglide.metrics import (
+from .metrics import (
     AXES,
     TIME,
     error_norm,
@@ -139,7 +139,7 @@ def plot_rmse_vs_acceleration(metrics: pd.DataFrame, out: str | Path) -> Path:
     Parameters
     ----------
     metrics : pandas.DataFrame
-        Metrics table (:func:`orthoglide.metrics.metrics_table`) with the columns
+        Metrics table (:func:`orthoglide.analysis.metrics.metrics_table`) with the columns
         ``trajectory``, ``controller``, ``max_acceleration_mps2`` [m/s²], ``rmse_m`` [m].
     out : str or pathlib.Path
         PNG file to write.

@@ -9,6 +9,9 @@ The tracking error is ``e_i(k) = trajectory.q_ref_i(k) - plant.q_i(k)`` [m], the
 reference minus the *true* actuator position (not the measured one, which carries the
 sensor noise).
 
+Kept whole (about 470 lines, most of them numpydoc): one concept, every number the campaigns
+report from a run, each metric beside the column conventions and the motion window it reads.
+
 Examples
 --------
 >>> import pandas as pd

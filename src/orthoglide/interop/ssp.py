@@ -9,7 +9,7 @@ Layout of the ``.ssp`` (a zip archive)::
     resources/<component>.ssv      one SSV parameter set per component, all named ``default``,
                                    bound to its component in the SSD (``ssd:ParameterBinding``)
 
-The parameter values are exactly the start values :func:`orthoglide.scenarios.build_system`
+The parameter values are exactly the start values :func:`orthoglide.simulation.scenarios.build_system`
 gives our master, for the exchange scheme of the host the SSP targets. ecos, libcosim and
 FMPy's ``simulate_ssp`` are all Jacobi hosts (DESIGN.md §4), so the export sets the controllers'
 ``loop_delay_steps`` to 1 (and one more sample of reference preview), i.e. it describes
@@ -33,7 +33,7 @@ from xml.sax.saxutils import quoteattr
 
 from fmpy import read_model_description
 
-from .scenarios import SAMPLE_TIME, Scenario, build_system
+from ..simulation.scenarios import SAMPLE_TIME, Scenario, build_system
 
 __all__ = ["HOSTS", "HOST_EXCHANGE", "export_ssp", "read_ssp", "SspSystem", "SspError", "PARAMETER_SET"]
 

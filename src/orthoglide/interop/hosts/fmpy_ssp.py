@@ -55,7 +55,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
     with tempfile.TemporaryDirectory(prefix="orthoglide-fmpy-ssp-") as tmp:
         result = Path(tmp) / "result.npz"
-        command = [sys.executable, "-m", "orthoglide.hosts.fmpy_ssp", str(Path(ssp).resolve()), str(result),
+        command = [sys.executable, "-m", "orthoglide.interop.hosts.fmpy_ssp", str(Path(ssp).resolve()), str(result),
                    repr(system.start_time), repr(h), str(steps)]
         output, wall = run_process(HOST, command, tmp, _child_env(), timeout)
         if not result.exists():

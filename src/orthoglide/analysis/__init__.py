@@ -1,0 +1,3 @@
+"""What is computed from result CSVs: the paper's metrics (:mod:`.metrics`), its figures
+(:mod:`.plots`), the paper campaign's REPORT.md and claims (:mod:`.report`) and the comparison of
+two results (:mod:`.compare`). Plain numpy/pandas/matplotlib, no FMI."""

@@ -1,0 +1,66 @@
+"""Monte Carlo robustness campaign: the controllers over many drawn plants, on Dask distributed.
+
+The paper evaluates one uncertainty case (:data:`~orthoglide.simulation.scenarios.PAPER_UNCERTAINTY`); a user
+tuning a controller wants the distribution. ``orthoglide campaign montecarlo --samples N`` draws N
+plant parameter sets, uniformly within :data:`~.draws.PARAMETER_RANGES`, and runs every chosen controller on
+each:
+
+- the tracking run (trajectory, peak acceleration) with the paper's sensor noise and the same run
+  without it: RMSE (eq. 22 as printed), max error and force peak on the noisy run, force noise = RMS
+  difference of the forces between the two;
+- a noise-free hold run with a 1 kg step load at 0.1 s: peak error and settling time
+  (:func:`orthoglide.analysis.metrics.load_step_metrics`).
+
+Draws. Sample i takes its own generator ``default_rng(SeedSequence(seed, spawn_key=(i,)))``, the
+i-th child of ``SeedSequence(seed)``: its parameters (drawn in the order of
+:data:`~.draws.PARAMETER_RANGES`, then the seed of its sensor noise) depend on ``seed`` and ``i`` only,
+not on N, so a campaign of 100 samples begins with the 10 of a campaign of 10.
+
+Execution. One Dask task per (sample, controller) runs its three simulations. By default a
+:class:`distributed.LocalCluster` over the machine's cores (processes, one thread each); or an
+existing cluster (``--scheduler tcp://host:port``), whose workers need this package installed.
+The FMU files travel as bytes (scattered once to every worker); each worker process writes them
+to its local directory once and loads its own instances from there. A task never raises: a run
+that fails (an FMU error, a bad parameter) comes back as a failure with the sample's parameters;
+a task lost with its worker is recorded the same way. The client writes each finished task to
+``DIR/samples/<key>.csv`` (or ``<key>.failed.json``) atomically, so an interrupted campaign
+keeps what finished and ``--resume`` skips it.
+
+Outputs in DIR: ``samples.csv`` (one row per sample x controller: the drawn parameters and the
+metrics), ``failures.csv``, ``summary.csv`` (per controller and metric: median, 5th and 95th
+percentiles), ``claims.csv`` (each paper claim per sample), ``boxplots.png``, ``SUMMARY.md`` and
+``campaign.json`` (the settings, checked by ``--resume``).
+
+Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings and their checks),
+:mod:`.worker` (one task on a Dask worker), :mod:`.execution` (the client, :func:`run_montecarlo`),
+:mod:`.store` (the per-task files and ``--resume``), :mod:`.statistics` (percentiles, claims),
+:mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The command line is
+:mod:`orthoglide.cli.campaign`.
+"""
+
+from .config import (DEFAULT_OUT, METRICS, TRACKING_TRAJECTORIES, ClusterError, MonteCarloConfig, MonteCarloError,
+                     check_scheduler_address)
+from .draws import PARAMETER_RANGES, Sample, draw_sample
+from .execution import MonteCarloOutcome, run_montecarlo
+from .plots import plot_distributions
+from .statistics import sample_claims, summarize
+from .worker import run_task
+
+__all__ = [
+    "PARAMETER_RANGES",
+    "METRICS",
+    "TRACKING_TRAJECTORIES",
+    "DEFAULT_OUT",
+    "MonteCarloConfig",
+    "MonteCarloError",
+    "ClusterError",
+    "MonteCarloOutcome",
+    "Sample",
+    "draw_sample",
+    "run_montecarlo",
+    "run_task",
+    "summarize",
+    "sample_claims",
+    "plot_distributions",
+    "check_scheduler_address",
+]

@@ -1,0 +1,88 @@
+"""The statistics of a Monte Carlo campaign: per controller and metric the median and the 5th and
+95th percentiles, and how often each of the paper's claims holds over the samples."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from .config import METRICS
+
+__all__ = ["summarize", "sample_claims"]
+
+
+def _quantile(values: np.ndarray, q: float) -> float:
+    """Linear-interpolated quantile that keeps ``inf`` (a run that never settled) meaningful."""
+    x = np.sort(values[~np.isnan(values)])
+    if x.size == 0:
+        return math.nan
+    pos = q * (x.size - 1)
+    lo, hi = int(math.floor(pos)), int(math.ceil(pos))
+    if x[lo] == x[hi] or pos == lo:
+        return float(x[lo])
+    return float(x[lo] + (x[hi] - x[lo]) * (pos - lo))
+
+
+def summarize(samples: pd.DataFrame, controllers: Sequence[str]) -> pd.DataFrame:
+    """Per controller and metric: number of samples, median, 5th and 95th percentiles.
+
+    ``inf`` (a load step not settled within the run) is kept as a value: a percentile that falls
+    among such samples is ``inf``.
+    """
+    rows = []
+    for c in controllers:
+        group = samples[samples["controller"] == c]
+        for metric in METRICS:
+            values = group[metric].to_numpy(dtype=float)
+            rows.append({"controller": c, "metric": metric, "n": int(np.count_nonzero(~np.isnan(values))),
+                         "median": _quantile(values, 0.5), "p05": _quantile(values, 0.05),
+                         "p95": _quantile(values, 0.95)})
+    return pd.DataFrame(rows, columns=["controller", "metric", "n", "median", "p05", "p95"])
+
+
+def _claim_checks():
+    from ...analysis.report import ACCURACY_FACTOR, NOISE_FACTOR
+
+    return (
+        ("gpc_better_than_ctc", "GPC tracks better than CTC (lower RMSE)", ("ctc", "gpc"),
+         lambda m: m["gpc"]["rmse_m"] < m["ctc"]["rmse_m"]),
+        ("rgpc_better_than_ctc", "RGPC tracks better than CTC (lower RMSE)", ("ctc", "rgpc"),
+         lambda m: m["rgpc"]["rmse_m"] < m["ctc"]["rmse_m"]),
+        ("rgpc_less_noise", f"RGPC has far less noise on the forces ({NOISE_FACTOR:g}x below CTC and GPC)",
+         ("ctc", "gpc", "rgpc"),
+         lambda m: m["rgpc"]["force_noise_rms_N"] * NOISE_FACTOR < min(m["ctc"]["force_noise_rms_N"],
+                                                                       m["gpc"]["force_noise_rms_N"])),
+        ("rgpc_keeps_accuracy", f"RGPC keeps the tracking accuracy of GPC (RMSE within {ACCURACY_FACTOR:g}x)",
+         ("gpc", "rgpc"), lambda m: m["rgpc"]["rmse_m"] <= ACCURACY_FACTOR * m["gpc"]["rmse_m"]),
+        ("rgpc_slower_load", "RGPC rejects the 1 kg load step more slowly than GPC (longer settling)",
+         ("gpc", "rgpc"), lambda m: m["rgpc"]["load_settling_time_s"] > m["gpc"]["load_settling_time_s"]),
+    )
+
+
+def sample_claims(samples: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The paper's claims (DESIGN.md §6) per sample, and how often each holds.
+
+    A claim is checked on a sample when every controller it names finished on that sample. The
+    growth of the RMSE with the acceleration is not checked (one acceleration per campaign).
+    Returns (per-sample table: ``sample`` and one boolean-or-empty column per claim; totals: claim,
+    text, samples checked, samples where it holds, fraction).
+    """
+    checks = _claim_checks()
+    per_sample = []
+    for index, group in samples.groupby("sample", sort=True):
+        by_controller = {row["controller"]: row for _, row in group.iterrows()}
+        entry = {"sample": int(index)}
+        for key, _, needs, check in checks:
+            entry[key] = bool(check(by_controller)) if all(c in by_controller for c in needs) else None
+        per_sample.append(entry)
+    table = pd.DataFrame(per_sample, columns=["sample", *(c[0] for c in checks)])
+    totals = []
+    for key, text, _, _ in checks:
+        column = table[key].dropna() if len(table) else pd.Series(dtype=object)
+        holds = int(sum(bool(v) for v in column))
+        totals.append({"claim": key, "text": text, "checked": int(len(column)), "holds": holds,
+                       "fraction": holds / len(column) if len(column) else math.nan})
+    return table, pd.DataFrame(totals, columns=["claim", "text", "checked", "holds", "fraction"])

@@ -1,0 +1,91 @@
+"""The worker side of a Monte Carlo campaign: one Dask task runs the three simulations of one
+(sample, controller) and returns its metrics or its failure; it never raises. The FMU files
+arrive as bytes and are written once per worker process."""
+
+from __future__ import annotations
+
+import os
+import traceback
+from pathlib import Path
+from typing import Mapping
+
+import pandas as pd
+
+__all__ = ["run_task"]
+
+
+_WORKER_FMU_DIRS: dict[str, str] = {}  # bundle digest -> folder, per worker process
+
+
+def _worker_fmu_dir(bundle: Mapping[str, bytes], digest: str) -> str:
+    """Write the FMU bundle once per worker process (its local directory) and return the folder."""
+    cached = _WORKER_FMU_DIRS.get(digest)
+    if cached is not None and Path(cached).is_dir():
+        return cached
+    try:
+        from distributed import get_worker
+
+        base = Path(get_worker().local_directory)
+    except (ImportError, ValueError):  # not on a Dask worker (called in-process)
+        import tempfile
+
+        base = Path(tempfile.gettempdir())
+    folder = base / f"orthoglide-fmus-{digest[:16]}-{os.getpid()}"
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in bundle.items():
+        target = folder / name
+        if not target.exists() or target.stat().st_size != len(data):
+            tmp = folder / f".{name}.tmp"
+            tmp.write_bytes(data)
+            os.replace(tmp, target)
+    _WORKER_FMU_DIRS[digest] = str(folder)
+    return str(folder)
+
+
+def _frame(result) -> pd.DataFrame:
+    return pd.DataFrame(result.data, columns=result.columns)
+
+
+def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mapping) -> dict:
+    """Worker: the three simulations of one (sample, controller); never raises.
+
+    ``task`` holds ``sample``, ``controller``, ``parameters`` (plant parameter values),
+    ``noise_seed`` and the campaign settings of :class:`MonteCarloConfig`. Returns
+    ``{"ok": True, "row": {...}, "runs": 3}`` or ``{"ok": False, "stage": ..., "error": ..., "runs": k}``.
+    """
+    from ...analysis import metrics as M
+    from ...simulation.runner import run_scenario
+    from ...simulation.scenarios import Scenario, reference_trajectory
+
+    stage, runs = "set-up", 0
+    try:
+        fmu_dir = _worker_fmu_dir(bundle, digest) if bundle is not None else task["fmu_dir"]
+        params = {f"plant.{name}": value for name, value in task["parameters"].items()}
+        tracking = Scenario(controller=task["controller"], trajectory=task["trajectory"],
+                            max_acceleration=task["max_acceleration"], size=task["size"],
+                            noise_variance=task["noise_variance"], seed=task["noise_seed"],
+                            params=params, fmu_dir=fmu_dir)
+        load = Scenario(controller=task["controller"], trajectory="hold", noise_variance=0.0,
+                        load_mass=task["load_mass"], load_time=task["load_time"],
+                        stop_time=task["load_stop_time"], params=params, fmu_dir=fmu_dir)
+        results = {}
+        for stage, scenario in (("tracking with noise", tracking),
+                                ("tracking without noise", tracking.replace(noise_variance=0.0)),
+                                ("load step", load)):
+            runs += 1
+            results[stage] = _frame(run_scenario(scenario, reuse_extraction=True))
+        stage = "metrics"
+        traj = reference_trajectory(tracking)
+        row = M.run_metrics(results["tracking with noise"], trajectory=task["trajectory"],
+                            controller=task["controller"], max_acceleration_mps2=task["max_acceleration"],
+                            clean_df=results["tracking without noise"], t_start=traj.start_delay,
+                            t_end=traj.end_time)
+        peak, settling = M.load_step_metrics(results["load step"], task["load_time"])
+    except Exception as err:  # one failed run must not lose the others
+        return {"ok": False, "stage": stage, "runs": runs,
+                "error": f"{type(err).__name__}: {err}".strip(),
+                "traceback": traceback.format_exc(limit=4)}
+    return {"ok": True, "runs": runs,
+            "row": {"rmse_m": row.rmse_m, "max_error_m": row.max_error_m,
+                    "force_noise_rms_N": row.force_noise_rms_N, "force_peak_N": row.force_peak_N,
+                    "load_peak_error_m": peak, "load_settling_time_s": settling}}

@@ -1,0 +1,7 @@
+"""``python -m orthoglide.cli``: the same as the ``orthoglide`` command."""
+
+import sys
+
+from .app import main
+
+sys.exit(main())

@@ -1,0 +1,96 @@
+"""``orthoglide campaign paper|montecarlo``: the parser (with the Monte Carlo options) and the
+handlers; the campaigns themselves are :mod:`orthoglide.campaigns`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .argtypes import integer, number
+
+__all__ = ["add_campaign_parser", "add_montecarlo_arguments", "run_montecarlo_from_args"]
+
+PAPER_DEFAULT_OUT = "results/paper"  # the campaign parser's --out default (the paper campaign's)
+
+
+def _cmd_campaign(args: argparse.Namespace) -> int:
+    if args.kind == "montecarlo":
+        return run_montecarlo_from_args(args)
+    from ..campaigns.paper import run_paper_campaign
+
+    report = run_paper_campaign(args.out or "results/paper", jobs=args.jobs, fmu_dir=args.fmus, quick=args.quick)
+    print(f"report: {report}")
+    return 0
+
+
+def add_campaign_parser(sub) -> None:
+    """Register ``campaign`` on an argparse ``subparsers`` object."""
+    p = sub.add_parser("campaign", help="run an experiment campaign")
+    p.add_argument("kind", choices=("paper", "montecarlo"), help="paper: the experiments of the paper (§5-6); "
+                   "montecarlo: every controller over N drawn plants on Dask")
+    p.add_argument("--out", default=None, help="output folder (default: results/paper or results/montecarlo)")
+    p.add_argument("--jobs", type=integer("--jobs", 1), default=2,
+                   help="parallel processes of the paper campaign (default: 2)")
+    p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
+    p.add_argument("--quick", action="store_true", help="paper: a reduced campaign (accelerations 1 and 5 "
+                   "only) to check the pipeline")
+    add_montecarlo_arguments(p)
+    p.set_defaults(func=_cmd_campaign)
+
+
+def add_montecarlo_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``campaign montecarlo`` to the ``campaign`` parser (which has --out, --fmus)."""
+    from ..campaigns.montecarlo.config import TRACKING_TRAJECTORIES
+    from ..simulation.scenarios import CONTROLLER_FMUS
+
+    group = parser.add_argument_group("montecarlo", "options of `campaign montecarlo`")
+    group.add_argument("--samples", type=integer("--samples", 1), default=None,
+                       help="number of drawn plant parameter sets (required for montecarlo)")
+    group.add_argument("--controllers", nargs="+", choices=tuple(CONTROLLER_FMUS), default=None,
+                       metavar="NAME", help=f"controllers run on every plant: {', '.join(CONTROLLER_FMUS)} "
+                       "(default: all)")
+    group.add_argument("--trajectory", choices=TRACKING_TRAJECTORIES, default="triangle",
+                       help="tracking figure (default: triangle)")
+    group.add_argument("--max-acceleration", type=number("--max-acceleration", "m/s²", 0.0, strict=True), default=5.0,
+                       help="peak platform acceleration of the figure [m/s²] (default: 5)")
+    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="existing Dask scheduler tcp://host:port (default: a LocalCluster)")
+    group.add_argument("--seed", type=integer("--seed", 0), default=0, help="seed of the draws (default: 0)")
+    group.add_argument("--resume", action="store_true", help="keep the finished samples in --out and "
+                       "compute only the others")
+    group.add_argument("--workers", type=integer("--workers", 1), default=None,
+                       help="LocalCluster worker processes (default: the machine's cores)")
+
+
+def run_montecarlo_from_args(args: argparse.Namespace) -> int:
+    """Run ``campaign montecarlo`` from parsed arguments; 0 on success, 1 if a task failed, 2 on usage errors."""
+    from ..campaigns.montecarlo import ClusterError, MonteCarloConfig, MonteCarloError, run_montecarlo
+    from ..campaigns.montecarlo.config import DEFAULT_OUT
+    from ..simulation.scenarios import CONTROLLER_FMUS
+
+    out = getattr(args, "out", None)
+    if out in (None, PAPER_DEFAULT_OUT):
+        out = DEFAULT_OUT
+    try:
+        if getattr(args, "samples", None) is None:
+            raise MonteCarloError("campaign montecarlo needs --samples N (N >= 1)")
+        config = MonteCarloConfig(samples=args.samples, controllers=tuple(args.controllers or CONTROLLER_FMUS),
+                                  trajectory=args.trajectory, max_acceleration=args.max_acceleration,
+                                  seed=args.seed, fmu_dir=getattr(args, "fmus", "fmus"))
+        if args.scheduler is not None and args.workers is not None:
+            print("orthoglide campaign: note: --workers is ignored with --scheduler", file=sys.stderr)
+        result = run_montecarlo(config, out, scheduler=args.scheduler, workers=args.workers,
+                                resume=args.resume)
+    except MonteCarloError as err:
+        print(f"orthoglide campaign: error: {err}", file=sys.stderr)
+        return 2
+    except ClusterError as err:
+        print(f"orthoglide campaign: error: {err}", file=sys.stderr)
+        return 1
+    done = len(result.samples)
+    print(f"{done} finished, {len(result.failures)} failed, {result.skipped} resumed of "
+          f"{config.samples * len(config.controllers)} tasks; {result.runs} runs on {result.workers} worker(s) "
+          f"in {result.wall_time_s:.1f} s ({result.runs_per_second:.2f} runs/s)")
+    print(f"summary: {Path(out) / 'SUMMARY.md'}")
+    return 1 if len(result.failures) else 0
