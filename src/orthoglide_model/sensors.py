@@ -1,10 +1,14 @@
-"""Gaussian sensor noise from a seeded generator."""
+"""Gaussian sensor noise from the project's seeded generator (:mod:`orthoglide_model.rng`).
+
+The native plant FMU draws the same numbers for the same seed (``native/common/rng.c``), so both
+flavours of the plant measure the same noisy signals.
+"""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
+from .rng import BoxMuller
 
 __all__ = ["GaussianNoise"]
 
@@ -12,32 +16,29 @@ __all__ = ["GaussianNoise"]
 class GaussianNoise:
     """Stream of independent N(0, variance) draws, reproducible from ``seed``.
 
-    Draws are generated in blocks (numpy's PCG64) and handed out one by one as floats, so the
-    sequence depends only on the seed and on the number of draws, not on the block size.
+    xoshiro256** seeded by SplitMix64 and the Box–Muller transform, cosine member first (defined
+    in :mod:`orthoglide_model.rng`). The sequence depends only on the seed and on the number of
+    draws.
 
     Parameters
     ----------
     seed : int
         Seed of the generator (>= 0).
-    block : int
-        Number of standard normal draws generated at once.
+
+    Examples
+    --------
+    >>> noise = GaussianNoise(0)
+    >>> round(noise.standard(), 12), round(noise.sample(4.0), 12)
+    (-0.014106797381, -2.017172945042)
     """
 
-    def __init__(self, seed: int, block: int = 6144):
-        self._rng = np.random.default_rng(seed)
-        self._block = block
-        self._buffer: list[float] = []
-        self._next = 0
+    def __init__(self, seed: int):
+        self._draws = BoxMuller(seed)
 
     def standard(self) -> float:
         """One N(0, 1) draw."""
-        if self._next >= len(self._buffer):
-            self._buffer = self._rng.standard_normal(self._block).tolist()
-            self._next = 0
-        value = self._buffer[self._next]
-        self._next += 1
-        return value
+        return self._draws.next()
 
     def sample(self, variance: float) -> float:
         """One N(0, variance) draw (variance in the squared unit of the measured quantity)."""
-        return math.sqrt(variance) * self.standard()
+        return math.sqrt(variance) * self._draws.next()
