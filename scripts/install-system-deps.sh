@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# System packages needed by the third-party co-simulation hosts (`orthoglide host-run`):
-#   libtbb12   Intel oneTBB runtime, linked by ecospy's native `ecos` / `proxyfmu` binaries.
+# System packages of the project:
+#   libtbb12              Intel oneTBB runtime, linked by ecospy's native `ecos` / `proxyfmu` binaries
+#                         (third-party co-simulation hosts, `orthoglide host-run`).
+#   gcc, libc6-dev        the C compiler of the native FMUs (src/native_fmus, native/).
+#   gcc-mingw-w64-x86-64  mingw-w64 cross compiler of the native FMUs' win64 DLLs.
+#   wine64                runs the win64 test host that checks those DLLs (tests/native).
 # Idempotent and fast when everything is present (one dpkg query, no network). Installs with apt-get
 # only when running as root on a Debian/Ubuntu system; otherwise prints what to install and exits 0,
 # so that `make test` still runs (the ecos tests then skip and say why).
 set -euo pipefail
 
-PACKAGES=(libtbb12)
+PACKAGES=(libtbb12 gcc libc6-dev gcc-mingw-w64-x86-64 wine64)
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
@@ -20,13 +24,14 @@ if [ "${#missing[@]}" -eq 0 ]; then
 fi
 
 if ! command -v apt-get >/dev/null 2>&1; then
-    echo "install-system-deps: missing ${missing[*]} and no apt-get here; install the oneTBB runtime" \
-         "(libtbb.so.12) with your package manager to run the ecos host" >&2
+    echo "install-system-deps: missing ${missing[*]} and no apt-get here; install them (oneTBB runtime" \
+         "libtbb.so.12 for the ecos host, a C compiler, mingw-w64 and wine64 for the native FMUs)" \
+         "with your package manager" >&2
     exit 0
 fi
 
 if [ "$(id -u)" -ne 0 ]; then
-    echo "install-system-deps: missing ${missing[*]} (needed by the ecos host); as root run:" >&2
+    echo "install-system-deps: missing ${missing[*]} (ecos host, native FMUs); as root run:" >&2
     echo "    apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends ${missing[*]}" >&2
     exit 0
 fi

@@ -47,6 +47,7 @@ typedef struct Instance {
     double time;             /* end of the last completed step (or the start time) */
     char failure[LOG_CAPACITY]; /* why the model cannot step ("" if it can) */
     char message[LOG_CAPACITY]; /* formatting buffer of model_log */
+    char escaped[2 * LOG_CAPACITY]; /* the message with every '%' doubled (see emit) */
 } Instance;
 
 /* ---- the variable table, indexed by value reference ----------------------------------------- */
@@ -107,16 +108,27 @@ static const char *category_of(fmi2Status status)
     }
 }
 
+/* The logger's message argument is a printf format (FMI 2.0 §2.1.5), and some hosts (FMPy) show
+ * it without formatting: so the finished text is passed as the format, with '%' doubled, and no
+ * further arguments. */
 static void emit(Instance *inst, fmi2Status status, const char *text)
 {
+    size_t n = 0;
     if (inst->callbacks.logger == NULL) {
         return;
     }
     if (status == fmi2OK && !inst->logging_on) {
         return; /* errors are always reported; information only when logging is on */
     }
+    for (; *text && n + 2 < sizeof inst->escaped; text++) {
+        if (*text == '%') {
+            inst->escaped[n++] = '%';
+        }
+        inst->escaped[n++] = *text;
+    }
+    inst->escaped[n] = '\0';
     inst->callbacks.logger(inst->callbacks.componentEnvironment, inst->name, status, category_of(status),
-                           "%s", text);
+                           inst->escaped);
 }
 
 static void log_formatted(Instance *inst, fmi2Status status, const char *format, ...)
@@ -206,7 +218,7 @@ static int arrays_ok(Instance *inst, const char *function, const fmi2ValueRefere
 
 static const VarInfo *lookup(Instance *inst, const char *function, fmi2ValueReference vr, VarType type)
 {
-    static const char *const TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
+    static const char *const TYPE_NAMES[] = {"a Real", "an Integer", "a Boolean", "a String"};
     const VarInfo *info;
     if (vr >= MODEL_N_VARIABLES) {
         log_formatted(inst, fmi2Error, "%s '%s': %s: unknown value reference %u (this FMU has 0..%d)", MODEL_NAME,
@@ -215,7 +227,7 @@ static const VarInfo *lookup(Instance *inst, const char *function, fmi2ValueRefe
     }
     info = &VARIABLES[vr];
     if (info->type != type) {
-        log_formatted(inst, fmi2Error, "%s '%s': %s: value reference %u is %s, a %s variable", MODEL_NAME, inst->name,
+        log_formatted(inst, fmi2Error, "%s '%s': %s: value reference %u is %s, %s variable", MODEL_NAME, inst->name,
                       function, (unsigned)vr, info->name, TYPE_NAMES[info->type]);
         return NULL;
     }
@@ -253,6 +265,21 @@ static void mark_set(Instance *inst, const VarInfo *info)
     }
 }
 
+/* Record a failure without the instance prefix (the Python flavour writes its range messages so). */
+static void range_failure(Instance *inst, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static void range_failure(Instance *inst, const char *format, ...)
+{
+    va_list args;
+    va_start(args, format);
+    vsnprintf(inst->failure, sizeof inst->failure, format, args);
+    va_end(args);
+}
+
 /* The declared [min, max] check of every Real and Integer parameter (fmu_support.slave's
  * declared_range_violation): the first violation, in value-reference order, fails the build. */
 static int parameters_in_range(Instance *inst)
@@ -269,12 +296,12 @@ static int parameters_in_range(Instance *inst)
             double value;
             memcpy(&value, base, sizeof value);
             if (!isfinite(value)) {
-                model_fail(&inst->model, "parameter %s = %s%s must be a finite number", info->name,
+                range_failure(inst, "parameter %s = %s%s must be a finite number", info->name,
                            model_repr(value, text), info->unit_text);
                 return 0;
             }
             if (!(info->min <= value && value <= info->max)) {
-                model_fail(&inst->model, "parameter %s = %s%s is outside the allowed range [%s, %s]%s", info->name,
+                range_failure(inst, "parameter %s = %s%s is outside the allowed range [%s, %s]%s", info->name,
                            model_repr(value, text), info->unit_text, info->min_text, info->max_text,
                            info->unit_text);
                 return 0;
@@ -283,7 +310,7 @@ static int parameters_in_range(Instance *inst)
             int value;
             memcpy(&value, base, sizeof value);
             if (!(info->min <= value && value <= info->max)) {
-                model_fail(&inst->model, "parameter %s = %d%s is outside the allowed range [%s, %s]%s", info->name,
+                range_failure(inst, "parameter %s = %d%s is outside the allowed range [%s, %s]%s", info->name,
                            value, info->unit_text, info->min_text, info->max_text, info->unit_text);
                 return 0;
             }
@@ -367,6 +394,35 @@ const char *fmi2GetVersion(void)
     return fmi2Version;
 }
 
+/* Log why fmi2Instantiate returns NULL (there is no instance yet: format on the stack). */
+static void refuse_instantiation(const fmi2CallbackFunctions *functions, const char *name, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static void refuse_instantiation(const fmi2CallbackFunctions *functions, const char *name, const char *format, ...)
+{
+    char text[1024], escaped[2048];
+    size_t n = 0;
+    const char *c;
+    va_list args;
+    if (functions->logger == NULL) {
+        return;
+    }
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    for (c = text; *c && n + 2 < sizeof escaped; c++) {
+        if (*c == '%') {
+            escaped[n++] = '%';
+        }
+        escaped[n++] = *c;
+    }
+    escaped[n] = '\0';
+    functions->logger(functions->componentEnvironment, name, fmi2Error, "logStatusError", escaped);
+}
+
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn)
@@ -377,12 +433,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (functions == NULL) {
         return NULL; /* no logger to tell why */
     }
-#define REFUSE(...)                                                                                          \
-    do {                                                                                                     \
-        if (functions->logger != NULL) {                                                                     \
-            functions->logger(functions->componentEnvironment, name, fmi2Error, "logStatusError", __VA_ARGS__); \
-        }                                                                                                    \
-        return NULL;                                                                                         \
+#define REFUSE(...)                                  \
+    do {                                             \
+        refuse_instantiation(functions, name, __VA_ARGS__); \
+        return NULL;                                 \
     } while (0)
     if (instanceName == NULL || instanceName[0] == '\0') {
         REFUSE("%s: fmi2Instantiate needs a non-empty instance name", MODEL_NAME);

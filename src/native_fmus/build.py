@@ -1,0 +1,183 @@
+"""Build the native (C99) twin of each pythonfmu FMU: ``fmus/native/<id>.fmu``.
+
+For each entry of :data:`native_fmus.models.NATIVE_MODELS`:
+
+1. read the twin's ``modelDescription.xml`` and recorded source hash (:mod:`native_fmus.interface`);
+2. stage ``sources/``: the shared FMI 2 layer, the common C, the model's folder, the generated
+   ``variables.h``, FMPy's FMI 2 headers and a README with the compiler line;
+3. compile ``binaries/linux64/<id>.so`` with the system compiler and, when mingw-w64 is installed,
+   ``binaries/win64/<id>.dll``;
+4. write the modelDescription (the twin's, with its own GUID and ``<SourceFiles>``) and
+   ``resources/orthoglide_build.json`` (the twin's source hash, plus the hash of the C sources);
+5. zip, and require ``fmpy.validation.validate_fmu`` to report nothing.
+
+A failed build leaves the previous native FMUs untouched (staged in a temporary folder).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Callable, Iterable
+
+from .compiler import MINGW, compile_linux64, compile_win64, compiler_line
+from .interface import new_token, native_model_description, read_interface, variables_header
+from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
+
+__all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_source_hash", "stage_sources",
+           "BUILD_INFO_FILE", "FMI2_HEADERS"]
+
+BUILD_INFO_FILE = "orthoglide_build.json"  # same name as fmu_support.build_info.BUILD_INFO_FILE
+FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+_SHARED_FOLDERS = ("include", "fmi2", "common")
+
+
+class NativeBuildError(RuntimeError):
+    """A native FMU could not be built or does not validate."""
+
+
+def _fmi_header_dir() -> Path:
+    import fmpy
+
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def native_source_hash(root: Path = NATIVE_ROOT) -> str:
+    """SHA-256 over the relative paths and contents of every C file under ``native/`` and of the
+    builder's own Python files (a change of either makes the native FMUs stale)."""
+    digest = hashlib.sha256()
+    files = sorted(p for p in root.rglob("*") if p.suffix in (".c", ".h"))
+    files += sorted(Path(__file__).parent.glob("*.py"))
+    for path in files:
+        digest.update(f"{path.name}\n".encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _model_files(model: NativeModel) -> list[Path]:
+    folders = [NATIVE_ROOT / name for name in _SHARED_FOLDERS] + [NATIVE_ROOT / model.folder]
+    if not (NATIVE_ROOT / model.folder / "model.c").is_file():
+        raise NativeBuildError(f"{model.model_identifier}: {NATIVE_ROOT / model.folder / 'model.c'} is missing")
+    files = [p for folder in folders for p in sorted(folder.glob("*")) if p.suffix in (".c", ".h")]
+    names = [p.name for p in files]
+    clashes = sorted({n for n in names if names.count(n) > 1})
+    if clashes:
+        raise NativeBuildError(f"{model.model_identifier}: file names {clashes} occur in several of {folders}; "
+                               "sources/ is flat, so every C file name must be unique")
+    return files
+
+
+def _readme(model_identifier: str, c_files: list[str]) -> str:
+    return f"""C99 sources of the native FMU {model_identifier} (orthoglide-fmi).
+
+Rebuild the linux64 binary from this folder (no other file is needed):
+
+    {compiler_line(model_identifier)}
+    mkdir -p ../binaries/linux64 && mv {model_identifier}.so ../binaries/linux64/
+
+win64 (mingw-w64 cross compiler, or natively with MinGW):
+
+    x86_64-w64-mingw32-gcc -std=c99 -O2 -ffp-contract=off -shared -static-libgcc -I. -o {model_identifier}.dll *.c
+
+or with FMPy from the unzipped FMU: fmpy.build.build_platform_binary(<unzipped folder>)
+(CMake; it compiles the <SourceFiles> of modelDescription.xml).
+
+Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
+contract between the model (model.c, model_state.h) and the FMI 2 layer (fmi2_layer.c); the
+fmi2*.h headers are the FMI 2.0 standard headers (Modelica Association, 2-clause BSD) as shipped
+with FMPy. C files: {', '.join(c_files)}.
+"""
+
+
+def stage_sources(model: NativeModel, interface, token: str, sources: Path) -> list[str]:
+    """Fill ``sources`` with everything needed to compile the model; the C file names."""
+    sources.mkdir(parents=True, exist_ok=True)
+    for path in _model_files(model):
+        shutil.copy2(path, sources / path.name)
+    headers = _fmi_header_dir()
+    for name in FMI2_HEADERS:
+        shutil.copy2(headers / name, sources / name)
+    (sources / "variables.h").write_text(variables_header(interface, token))
+    c_files = sorted(p.name for p in sources.glob("*.c"))
+    (sources / "README.txt").write_text(_readme(model.model_identifier, c_files))
+    return c_files
+
+
+def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_hash: str,
+                     win64: bool = True) -> Path:
+    """Build ``dest/<id>.fmu`` from the twin ``python_fmu``; returns its path."""
+    interface = read_interface(python_fmu)
+    if interface.model_identifier != model.model_identifier:
+        raise NativeBuildError(f"{python_fmu} is {interface.model_identifier}, expected {model.model_identifier}")
+    identifier = model.model_identifier
+    token = new_token()
+    with tempfile.TemporaryDirectory(prefix=f"native_{identifier}_") as tmp:
+        root = Path(tmp) / identifier
+        c_files = stage_sources(model, interface, token, root / "sources")
+        compile_linux64(root / "sources", root / "binaries" / "linux64" / f"{identifier}.so")
+        if win64 and compile_win64(root / "sources", root / "binaries" / "win64" / f"{identifier}.dll") is None:
+            raise NativeBuildError(f"{MINGW} is missing: install gcc-mingw-w64-x86-64 "
+                                   "(scripts/install-system-deps.sh) or build with win64=False")
+        resources = root / "resources"
+        resources.mkdir()
+        (resources / BUILD_INFO_FILE).write_text(json.dumps(
+            {"source_hash": interface.source_hash, "flavour": "native", "native_source_hash": native_hash},
+            indent=2) + "\n")
+        if model.resources is not None:
+            model.resources(resources)
+        (root / "modelDescription.xml").write_bytes(native_model_description(
+            interface, token, c_files, generation_tool="orthoglide-fmi native_fmus (C99)"))
+        dest.mkdir(parents=True, exist_ok=True)
+        fmu = dest / f"{identifier}.fmu"
+        partial = dest / f".{identifier}.fmu.partial"
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+            for path in sorted(root.rglob("*")):
+                if path.is_file():
+                    archive.write(path, path.relative_to(root).as_posix())
+        from fmpy.validation import validate_fmu
+
+        problems = validate_fmu(str(partial))
+        if problems:
+            partial.unlink()
+            raise NativeBuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))
+        partial.replace(fmu)
+    return fmu
+
+
+def build_native_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str | None = None,
+                      only: Iterable[str] | None = None, win64: bool = True,
+                      progress: Callable[[str], None] = print) -> dict:
+    """Build the native twins of the pythonfmu FMUs in ``python_fmu_dir`` into ``out_dir``
+    (default ``<python_fmu_dir>/native``) and write ``manifest.json`` there.
+
+    A model whose twin is missing is an error; ``only`` restricts the build to some identifiers.
+    """
+    python_fmu_dir = Path(python_fmu_dir)
+    out_dir = Path(out_dir) if out_dir is not None else python_fmu_dir / "native"
+    wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
+    unknown = set(only or ()) - {m.model_identifier for m in NATIVE_MODELS}
+    if unknown:
+        raise NativeBuildError(f"unknown native FMU(s) {sorted(unknown)}; available: "
+                               f"{[m.model_identifier for m in NATIVE_MODELS]}")
+    native_hash = native_source_hash()
+    manifest = {"native_source_hash": native_hash, "fmus": {}}
+    with tempfile.TemporaryDirectory(prefix="native_build_") as tmp:
+        staging = Path(tmp)
+        for model in wanted:
+            twin = python_fmu_dir / f"{model.model_identifier}.fmu"
+            if not twin.is_file():
+                raise NativeBuildError(f"{twin} is missing: build the pythonfmu FMUs first (orthoglide build)")
+            fmu = build_native_fmu(model, twin, staging, native_hash, win64=win64)
+            manifest["source_hash"] = read_interface(twin).source_hash
+            manifest["fmus"][model.model_identifier] = {"file": fmu.name, "folder": model.folder,
+                                                        "win64": win64}
+            progress(f"built native/{fmu.name}")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for fmu in staging.glob("*.fmu"):
+            shutil.move(str(fmu), out_dir / fmu.name)
+    (out_dir / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest

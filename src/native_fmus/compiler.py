@@ -1,0 +1,77 @@
+"""Compile a native FMU's ``sources/`` folder into its platform binaries.
+
+One compiler line, documented in every FMU's ``sources/README.txt``; all C files of ``sources/``
+are compiled together (flat folder, ``-I.``):
+
+    cc -std=c99 -O2 -fPIC -shared -fvisibility=hidden -ffp-contract=off -I. -o <id>.so *.c -lm
+
+``-fvisibility=hidden`` exports only the ``fmi2*`` functions (FMI2_Export marks them visible);
+``-ffp-contract=off`` forbids fused multiply-adds, so the binary computes the same doubles as the
+Python flavour. The build itself adds ``-Wall -Wextra -Werror``. The win64 DLL is cross-compiled
+with mingw-w64 (``x86_64-w64-mingw32-gcc``, Debian ``gcc-mingw-w64-x86-64``) from the same files.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+from typing import Sequence
+
+__all__ = ["CompileError", "COMMON_FLAGS", "WARNINGS", "compile_linux64", "compile_win64", "MINGW",
+           "compiler_line", "find_c_compiler"]
+
+COMMON_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off")
+WARNINGS = ("-Wall", "-Wextra", "-Werror")
+MINGW = "x86_64-w64-mingw32-gcc"
+
+
+class CompileError(RuntimeError):
+    """The C compiler failed (the message holds its output)."""
+
+
+def find_c_compiler() -> str | None:
+    """The system C compiler (``$CC``, cc, gcc or clang), or None."""
+    import os
+
+    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if name and shutil.which(name):
+            return name
+    return None
+
+
+def compiler_line(model_identifier: str) -> str:
+    """The documented line that rebuilds the linux64 binary from ``sources/``."""
+    return (f"cc {' '.join(COMMON_FLAGS)} -fPIC -shared -fvisibility=hidden -I. "
+            f"-o {model_identifier}.so *.c -lm")
+
+
+def _run(command: Sequence[str], cwd: Path) -> None:
+    result = subprocess.run(list(command), cwd=cwd, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise CompileError(f"{' '.join(command)} failed (exit {result.returncode}):\n{result.stdout}{result.stderr}")
+
+
+def _c_files(sources: Path) -> list[str]:
+    return sorted(p.name for p in sources.glob("*.c"))
+
+
+def compile_linux64(sources: Path, output: Path, extra_flags: Sequence[str] = ()) -> Path:
+    """Compile every ``*.c`` of ``sources`` into the shared library ``output``."""
+    cc = find_c_compiler()
+    if cc is None:
+        raise CompileError("no C compiler found (cc, gcc or clang; scripts/install-system-deps.sh installs gcc)")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    _run([cc, *COMMON_FLAGS, *WARNINGS, "-fPIC", "-shared", "-fvisibility=hidden", *extra_flags, "-I.",
+          "-o", str(output.resolve()), *_c_files(sources), "-lm"], cwd=sources)
+    return output
+
+
+def compile_win64(sources: Path, output: Path) -> Path | None:
+    """Cross-compile the win64 DLL with mingw-w64; None when the cross compiler is missing."""
+    if shutil.which(MINGW) is None:
+        return None
+    output.parent.mkdir(parents=True, exist_ok=True)
+    _run([MINGW, *COMMON_FLAGS, *WARNINGS, "-shared", "-static-libgcc", "-I.", "-o", str(output.resolve()),
+          *_c_files(sources)], cwd=sources)
+    return output

@@ -1,0 +1,308 @@
+/*
+ * fmu_host.c -- a small FMI 2.0 co-simulation host for the native-FMU tests, compiled for linux64
+ * (optionally with -fsanitize=address,undefined) and for win64 (mingw-w64, run under wine64).
+ *
+ *   fmu_host run <library> <guid> <resource-uri> <steps> <h> [p:vr=value ...] [i:vr=value ...] [o:vr ...]
+ *       instantiate, set the Real parameters p, initialise, then at each of `steps` steps set the
+ *       inputs i, do one step of h seconds and print the outputs o, one line per communication point
+ *       ("%.17g" values separated by spaces; the first line is the initial point).
+ *   fmu_host misuse <library> <guid> <resource-uri> <bad-parameter vr> <bad value> <input vr> <output vr>
+ *       call every entry point wrongly and print one line "<case> <status>" per call, then the
+ *       messages the FMU logged ("log <status> <message>").
+ *
+ * Exit code 0 when the library loaded and every call returned (a crash or a sanitizer report is
+ * what the tests look for), 2 for a usage error.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Library;
+static Library open_library(const char *path) { return LoadLibraryA(path); }
+static void *symbol(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
+#else
+#include <dlfcn.h>
+typedef void *Library;
+static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *symbol(Library lib, const char *name) { return dlsym(lib, name); }
+#endif
+
+#define MAX_VARIABLES 64
+
+static struct {
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2SetupExperimentTYPE *setup;
+    fmi2EnterInitializationModeTYPE *enter;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2TerminateTYPE *terminate;
+    fmi2ResetTYPE *reset;
+    fmi2SetRealTYPE *set_real;
+    fmi2GetRealTYPE *get_real;
+    fmi2SetIntegerTYPE *set_integer;
+    fmi2GetIntegerTYPE *get_integer;
+    fmi2GetBooleanTYPE *get_boolean;
+    fmi2SetStringTYPE *set_string;
+    fmi2GetStringTYPE *get_string;
+    fmi2DoStepTYPE *do_step;
+    fmi2SetDebugLoggingTYPE *set_debug_logging;
+    fmi2GetFMUstateTYPE *get_state;
+    fmi2GetRealStatusTYPE *get_real_status;
+    fmi2CancelStepTYPE *cancel_step;
+} F;
+
+static char logged[64][1100];
+static int n_logged;
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                   fmi2String message, ...)
+{
+    char text[1024];
+    va_list args;
+    (void)env;
+    (void)name;
+    (void)category;
+    va_start(args, message);
+    vsnprintf(text, sizeof text, message, args);
+    va_end(args);
+    if (n_logged < 64) {
+        snprintf(logged[n_logged++], sizeof logged[0], "log %d %s", (int)status, text);
+    }
+}
+
+static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
+
+static int load(const char *path)
+{
+    Library lib = open_library(path);
+    if (lib == NULL) {
+        fprintf(stderr, "cannot load %s\n", path);
+        return 0;
+    }
+#define LOAD(field, name)                                  \
+    *(void **)(&F.field) = symbol(lib, name);              \
+    if (F.field == NULL) {                                 \
+        fprintf(stderr, "%s does not export %s\n", path, name); \
+        return 0;                                          \
+    }
+    LOAD(instantiate, "fmi2Instantiate")
+    LOAD(free_instance, "fmi2FreeInstance")
+    LOAD(setup, "fmi2SetupExperiment")
+    LOAD(enter, "fmi2EnterInitializationMode")
+    LOAD(exit_init, "fmi2ExitInitializationMode")
+    LOAD(terminate, "fmi2Terminate")
+    LOAD(reset, "fmi2Reset")
+    LOAD(set_real, "fmi2SetReal")
+    LOAD(get_real, "fmi2GetReal")
+    LOAD(set_integer, "fmi2SetInteger")
+    LOAD(get_integer, "fmi2GetInteger")
+    LOAD(get_boolean, "fmi2GetBoolean")
+    LOAD(set_string, "fmi2SetString")
+    LOAD(get_string, "fmi2GetString")
+    LOAD(do_step, "fmi2DoStep")
+    LOAD(set_debug_logging, "fmi2SetDebugLogging")
+    LOAD(get_state, "fmi2GetFMUstate")
+    LOAD(get_real_status, "fmi2GetRealStatus")
+    LOAD(cancel_step, "fmi2CancelStep")
+#undef LOAD
+    return 1;
+}
+
+static void print_log(void)
+{
+    int i;
+    for (i = 0; i < n_logged; i++) {
+        printf("%s\n", logged[i]);
+    }
+    n_logged = 0;
+}
+
+static int run(int argc, char **argv)
+{
+    fmi2ValueReference pv[MAX_VARIABLES], iv[MAX_VARIABLES], ov[MAX_VARIABLES];
+    double pval[MAX_VARIABLES], ival[MAX_VARIABLES], out[MAX_VARIABLES];
+    size_t np = 0, ni = 0, no = 0, j;
+    int steps, k, a;
+    double h;
+    fmi2Component c;
+    if (argc < 7) {
+        return 2;
+    }
+    steps = atoi(argv[5]);
+    h = atof(argv[6]);
+    for (a = 7; a < argc && np < MAX_VARIABLES && ni < MAX_VARIABLES && no < MAX_VARIABLES; a++) {
+        unsigned vr;
+        double value;
+        if (sscanf(argv[a], "p:%u=%lf", &vr, &value) == 2) {
+            pv[np] = vr;
+            pval[np++] = value;
+        } else if (sscanf(argv[a], "i:%u=%lf", &vr, &value) == 2) {
+            iv[ni] = vr;
+            ival[ni++] = value;
+        } else if (sscanf(argv[a], "o:%u", &vr) == 1) {
+            ov[no++] = vr;
+        } else {
+            fprintf(stderr, "bad argument %s\n", argv[a]);
+            return 2;
+        }
+    }
+    c = F.instantiate("host", fmi2CoSimulation, argv[3], argv[4], &CALLBACKS, fmi2False, fmi2False);
+    if (c == NULL) {
+        print_log();
+        return 1;
+    }
+    if (F.set_real(c, pv, np, pval) != fmi2OK || F.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK ||
+        F.enter(c) != fmi2OK || F.exit_init(c) != fmi2OK) {
+        print_log();
+        F.free_instance(c);
+        return 1;
+    }
+    for (k = 0; k <= steps; k++) {
+        if (k > 0) {
+            if (F.set_real(c, iv, ni, ival) != fmi2OK || F.do_step(c, (k - 1) * h, h, fmi2True) != fmi2OK) {
+                print_log();
+                F.free_instance(c);
+                return 1;
+            }
+        }
+        if (F.get_real(c, ov, no, out) != fmi2OK) {
+            print_log();
+            F.free_instance(c);
+            return 1;
+        }
+        for (j = 0; j < no; j++) {
+            printf(j + 1 < no ? "%.17g " : "%.17g\n", out[j]);
+        }
+    }
+    F.terminate(c);
+    F.free_instance(c);
+    return 0;
+}
+
+#define CASE(name, call) printf("%s %d\n", name, (int)(call))
+
+static int misuse(int argc, char **argv)
+{
+    const char *guid, *resources;
+    fmi2ValueReference bad_vr, input_vr, output_vr, unknown = 100000, vrs[1];
+    double bad_value, value = 0.0, values[1] = {1.0};
+    int integer = 0;
+    fmi2String string = NULL;
+    fmi2Component c;
+    fmi2CallbackFunctions no_logger = CALLBACKS;
+    const char *categories[1] = {"noSuchCategory"};
+    fmi2FMUstate state = NULL;
+    if (argc < 9) {
+        return 2;
+    }
+    guid = argv[3];
+    resources = argv[4];
+    bad_vr = (fmi2ValueReference)atoi(argv[5]);
+    bad_value = atof(argv[6]);
+    input_vr = (fmi2ValueReference)atoi(argv[7]);
+    output_vr = (fmi2ValueReference)atoi(argv[8]);
+    no_logger.logger = NULL;
+
+    /* instantiation */
+    CASE("instantiate_null_callbacks", F.instantiate("host", fmi2CoSimulation, guid, resources, NULL, 0, 1) == NULL);
+    CASE("instantiate_wrong_guid", F.instantiate("host", fmi2CoSimulation, "{nope}", resources, &CALLBACKS, 0, 1) == NULL);
+    CASE("instantiate_model_exchange", F.instantiate("host", fmi2ModelExchange, guid, resources, &CALLBACKS, 0, 1) == NULL);
+    CASE("instantiate_null_name", F.instantiate(NULL, fmi2CoSimulation, guid, resources, &CALLBACKS, 0, 1) == NULL);
+    CASE("instantiate_null_guid_no_logger", F.instantiate("host", fmi2CoSimulation, NULL, resources, &no_logger, 0, 1) == NULL);
+
+    /* a NULL component everywhere */
+    CASE("null_component_setup", F.setup(NULL, 0, 0.0, 0.0, 0, 0.0));
+    CASE("null_component_enter", F.enter(NULL));
+    CASE("null_component_get_real", F.get_real(NULL, vrs, 1, values));
+    CASE("null_component_do_step", F.do_step(NULL, 0.0, 1e-3, 1));
+    CASE("null_component_reset", F.reset(NULL));
+    F.free_instance(NULL);
+
+    c = F.instantiate("host", fmi2CoSimulation, guid, resources, &CALLBACKS, 0, 1);
+    CASE("instantiated", c != NULL);
+    if (c == NULL) {
+        print_log();
+        return 1;
+    }
+    /* wrong state */
+    CASE("do_step_before_initialization", F.do_step(c, 0.0, 1e-3, 1));
+    vrs[0] = output_vr;
+    CASE("get_real_before_initialization", F.get_real(c, vrs, 1, values));
+    CASE("exit_without_enter", F.exit_init(c));
+    CASE("terminate_before_initialization", F.terminate(c));
+    /* arguments */
+    CASE("set_real_null_vr", F.set_real(c, NULL, 1, values));
+    vrs[0] = input_vr;
+    CASE("set_real_null_values", F.set_real(c, vrs, 1, NULL));
+    CASE("set_real_zero_count_null_arrays", F.set_real(c, NULL, 0, NULL));
+    vrs[0] = unknown;
+    CASE("set_real_unknown_vr", F.set_real(c, vrs, 1, values));
+    vrs[0] = output_vr;
+    CASE("set_real_output", F.set_real(c, vrs, 1, values));
+    vrs[0] = input_vr;
+    CASE("set_integer_on_real", F.set_integer(c, vrs, 1, &integer));
+    CASE("get_string_on_real", F.get_string(c, vrs, 1, &string));
+    CASE("set_string_null_value", F.set_string(c, vrs, 1, &string));
+    CASE("debug_logging_unknown_category", F.set_debug_logging(c, 1, 1, categories));
+    CASE("debug_logging_null_categories", F.set_debug_logging(c, 1, 1, NULL));
+    CASE("setup_stop_before_start", F.setup(c, 0, 0.0, 1.0, 1, 0.5));
+    CASE("get_fmu_state", F.get_state(c, &state));
+    CASE("cancel_step", F.cancel_step(c));
+
+    /* a good initialisation, then bad steps */
+    CASE("setup", F.setup(c, 0, 0.0, 0.0, 0, 0.0));
+    CASE("enter", F.enter(c));
+    CASE("exit", F.exit_init(c));
+    vrs[0] = output_vr;
+    CASE("get_real_null_values", F.get_real(c, vrs, 1, NULL));
+    vrs[0] = unknown;
+    CASE("get_real_unknown_vr", F.get_real(c, vrs, 1, values));
+    vrs[0] = bad_vr;
+    CASE("set_fixed_parameter_in_step_mode", F.set_real(c, vrs, 1, &bad_value));
+    CASE("do_step_zero", F.do_step(c, 0.0, 0.0, 1));
+    CASE("do_step_negative", F.do_step(c, 0.0, -1e-3, 1));
+    CASE("do_step_nan", F.do_step(c, 0.0, NAN, 1));
+    CASE("do_step_infinite", F.do_step(c, 0.0, INFINITY, 1));
+    CASE("do_step_wrong_time", F.do_step(c, 0.5, 2.5e-3, 1));
+    CASE("do_step_good", F.do_step(c, 0.0, 2.5e-3, 1));
+    CASE("last_successful_time", F.get_real_status(c, fmi2LastSuccessfulTime, &value));
+    printf("last_successful_time_value %.17g\n", value);
+    CASE("get_real_status_null", F.get_real_status(c, fmi2LastSuccessfulTime, NULL));
+    CASE("enter_twice", F.enter(c));
+
+    /* a bad parameter: initialisation fails, every step is refused */
+    CASE("reset", F.reset(c));
+    vrs[0] = bad_vr;
+    CASE("set_bad_parameter", F.set_real(c, vrs, 1, &bad_value));
+    CASE("setup_again", F.setup(c, 0, 0.0, 0.0, 0, 0.0));
+    CASE("enter_with_bad_parameter", F.enter(c));
+    CASE("exit_with_bad_parameter", F.exit_init(c));
+    CASE("do_step_after_failed_initialization", F.do_step(c, 0.0, 2.5e-3, 1));
+    vrs[0] = output_vr;
+    CASE("get_real_after_failed_initialization", F.get_real(c, vrs, 1, values));
+    CASE("terminate_after_failure", F.terminate(c));
+    F.free_instance(c);
+    print_log();
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 3 || !load(argv[2])) {
+        fprintf(stderr, "usage: fmu_host run|misuse <library> <guid> <resource-uri> ...\n");
+        return 2;
+    }
+    if (strcmp(argv[1], "run") == 0) {
+        return run(argc, argv);
+    }
+    if (strcmp(argv[1], "misuse") == 0) {
+        return misuse(argc, argv);
+    }
+    return 2;
+}

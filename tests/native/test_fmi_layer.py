@@ -1,0 +1,159 @@
+"""The shared FMI 2 layer under misuse, built with -fsanitize=address,undefined: NULL arguments,
+unknown value references, calls in the wrong state, bad step sizes and a bad parameter give
+fmi2Error with a logged message, never a crash or a sanitizer report."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import zipfile
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description
+
+from native_fmus.compiler import find_c_compiler
+
+HOST = Path(__file__).with_name("fmu_host.c")
+OK, ERROR = 0, 3
+SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g"]
+
+
+def unzip(fmu: Path, folder: Path) -> Path:
+    with zipfile.ZipFile(fmu) as archive:
+        archive.extractall(folder)
+    return folder
+
+
+def compile_host(out: Path, flags=()) -> Path:
+    import fmpy
+
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *flags, f"-I{headers}", "-o",
+                    str(out), str(HOST), "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def sanitized(native_fmu_dir, tmp_path_factory):
+    """(host, library, guid, resource URI, model description) of the plant built with sanitizers."""
+    folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path_factory.mktemp("asan") / "fmu")
+    sources = folder / "sources"
+    library = folder / "OrthoglidePlant_asan.so"
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-fPIC", "-shared",
+                    *SANITIZE, "-I.", "-o", str(library), *sorted(p.name for p in sources.glob("*.c")), "-lm"],
+                   cwd=sources, check=True, capture_output=True, text=True)
+    host = compile_host(folder / "fmu_host_asan", SANITIZE)
+    md = read_model_description(str(folder))
+    return host, library, md.guid, (folder / "resources").as_uri(), md
+
+
+def _run(host: Path, *args) -> subprocess.CompletedProcess:
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
+    return subprocess.run([str(host), *map(str, args)], capture_output=True, text=True, timeout=120, env=env)
+
+
+def _vr(md, name: str) -> int:
+    return next(v.valueReference for v in md.modelVariables if v.name == name)
+
+
+@pytest.fixture(scope="module")
+def misuse(sanitized):
+    host, library, guid, uri, md = sanitized
+    result = _run(host, "misuse", library, guid, uri, _vr(md, "platform_mass"), -1.0, _vr(md, "force_1"),
+                  _vr(md, "q_1"))
+    assert result.returncode == 0, result.stderr
+    assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
+    statuses, log = {}, []
+    for line in result.stdout.splitlines():
+        if line.startswith("log "):
+            log.append(line)
+        else:
+            name, value = line.rsplit(" ", 1)
+            statuses[name] = value
+    return statuses, log
+
+
+REFUSED_INSTANTIATIONS = ("instantiate_null_callbacks", "instantiate_wrong_guid", "instantiate_model_exchange",
+                          "instantiate_null_name", "instantiate_null_guid_no_logger")
+ERRORS = ("null_component_setup", "null_component_enter", "null_component_get_real", "null_component_do_step",
+          "null_component_reset", "do_step_before_initialization", "get_real_before_initialization",
+          "exit_without_enter", "terminate_before_initialization", "set_real_null_vr", "set_real_null_values",
+          "set_real_unknown_vr", "set_real_output", "set_integer_on_real", "get_string_on_real",
+          "set_string_null_value", "debug_logging_unknown_category", "debug_logging_null_categories",
+          "setup_stop_before_start", "get_fmu_state", "cancel_step", "get_real_null_values", "get_real_unknown_vr",
+          "set_fixed_parameter_in_step_mode", "do_step_zero", "do_step_negative", "do_step_nan", "do_step_infinite",
+          "do_step_wrong_time", "get_real_status_null", "enter_twice", "exit_with_bad_parameter",
+          "do_step_after_failed_initialization")
+OKS = ("set_real_zero_count_null_arrays", "setup", "enter", "exit", "do_step_good", "last_successful_time", "reset",
+       "set_bad_parameter", "setup_again", "enter_with_bad_parameter", "get_real_after_failed_initialization",
+       "terminate_after_failure")
+
+
+def test_refused_instantiations_return_null(misuse):
+    statuses, _ = misuse
+    assert {name: statuses[name] for name in REFUSED_INSTANTIATIONS} == {name: "1" for name in REFUSED_INSTANTIATIONS}
+    assert statuses["instantiated"] == "1"
+
+
+@pytest.mark.parametrize("case", ERRORS)
+def test_misuse_is_an_error(misuse, case):
+    assert misuse[0][case] == str(ERROR)
+
+
+@pytest.mark.parametrize("case", OKS)
+def test_correct_calls_still_succeed(misuse, case):
+    assert misuse[0][case] == str(OK)
+
+
+def test_the_fmu_remains_usable_after_refused_calls(misuse):
+    statuses, _ = misuse
+    assert statuses["last_successful_time_value"] == "0.0025000000000000001"  # the good step after the bad ones
+
+
+EXPECTED_MESSAGES = (
+    "GUID {nope} does not match this binary's",
+    "this FMU supports co-simulation only",
+    "fmi2Instantiate needs a non-empty instance name",
+    "fmi2DoStep is not allowed in state Instantiated",
+    "fmi2GetReal is not allowed in state Instantiated",
+    "fmi2SetReal called with a NULL value-reference array for 1 variables",
+    "fmi2SetReal called with a NULL value array",
+    "fmi2SetReal: unknown value reference 100000 (this FMU has 0..44)",
+    "fmi2SetReal: q_1 is an output and cannot be set",
+    "fmi2SetInteger: value reference 0 is force_1, a Real variable",
+    "fmi2SetDebugLogging: unknown log category noSuchCategory",
+    "fmi2GetFMUstate is not supported by this FMU",
+    "fmi2SetReal: platform_mass cannot be set in state Step Mode (a fixed parameter is set before initialisation)",
+    "communication step size 0 s must be finite and > 0",
+    "communication step size -0.001 s must be finite and > 0",
+    "communication step size nan s must be finite and > 0",
+    "communication step size inf s must be finite and > 0",
+    "fmi2DoStep at t = 0.5 s, but the previous step ended at t = 0 s",
+    "fmi2EnterInitializationMode is not allowed in state Step Mode",
+    "parameter platform_mass = -1.0 kg is outside the allowed range [0.0, 100.0] kg",
+    "cannot step: parameter platform_mass = -1.0 kg is outside the allowed range [0.0, 100.0] kg",
+)
+
+
+@pytest.mark.parametrize("text", EXPECTED_MESSAGES)
+def test_each_refusal_is_logged(misuse, text):
+    _, log = misuse
+    assert any(text in line and line.startswith(f"log {ERROR} ") for line in log), "\n".join(log)
+
+
+def test_sanitized_plant_steps_like_the_shipped_binary(sanitized, native_fmu_dir, tmp_path):
+    host, library, guid, uri, md = sanitized
+    args = ["40", "2.5e-3", f"p:{_vr(md, 'position_noise_variance')}=1e-8", f"i:{_vr(md, 'force_2')}=100.0",
+            f"i:{_vr(md, 'force_1')}=-15.0", *(f"o:{_vr(md, n)}" for n in ("q_1", "q_2", "q_meas_3", "y"))]
+    sanitized_run = _run(host, "run", library, guid, uri, *args)
+    assert sanitized_run.returncode == 0, sanitized_run.stderr
+    assert "Sanitizer" not in sanitized_run.stderr and "runtime error" not in sanitized_run.stderr
+    plain_host = compile_host(tmp_path / "fmu_host")
+    folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path / "fmu")
+    shipped = _run(plain_host, "run", folder / "binaries" / "linux64" / "OrthoglidePlant.so", guid,
+                   (folder / "resources").as_uri(), *args)
+    assert shipped.returncode == 0, shipped.stderr
+    rows = [list(map(float, line.split())) for line in shipped.stdout.splitlines()]
+    assert len(rows) == 41 and rows[-1][1] > rows[0][1] + 1e-3  # the y carriage rose (m)
+    assert shipped.stdout == sanitized_run.stdout
