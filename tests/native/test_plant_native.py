@@ -185,8 +185,8 @@ def test_non_finite_force_is_refused_like_the_python_twin(fmu_dir, native_fmu_di
 # -- both flavours in one process ------------------------------------------------------------------
 
 def _closed_loop(fmu_dir: Path, plant: Path, controller: str = "ctc", **changes):
-    from orthoglide.runner import run_system
-    from orthoglide.scenarios import Scenario, build_system
+    from orthoglide.simulation.runner import run_system
+    from orthoglide.simulation.scenarios import Scenario, build_system
 
     scenario = Scenario(controller=controller, trajectory="triangle", max_acceleration=2.0, stop_time=0.15,
                         seed=5, uncertainty=True, load_mass=1.0, load_time=0.1, fmu_dir=str(fmu_dir), **changes)
