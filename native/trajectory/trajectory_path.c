@@ -1,0 +1,230 @@
+/* See trajectory_path.h; the Python reference is orthoglide_model.trajectories. */
+#include "trajectory_path.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pyfmt.h"
+
+#define TRAJ_PI 3.14159265358979323846 /* math.pi */
+#define TWO_PI (2.0 * TRAJ_PI)
+
+const char *const TRAJ_SHAPES_TEXT = "triangle, circle, hold";
+const char *const TRAJ_PLANES_TEXT = "xy, yz, zx";
+
+void traj_quintic(double tau, double out[3])
+{
+    double t2 = tau * tau;
+    out[0] = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+    out[1] = t2 * (30.0 + tau * (-60.0 + 30.0 * tau));
+    out[2] = tau * (60.0 + tau * (-180.0 + 120.0 * tau));
+}
+
+/* |acceleration| [m/s²] of the unit figure (unit edge or unit radius, unit time) at τ */
+static double unit_magnitude(traj_shape shape, double tau)
+{
+    double s[3], w;
+    traj_quintic(tau, s);
+    if (shape == TRAJ_TRIANGLE)
+        return fabs(s[2]);
+    w = TWO_PI * s[1];
+    return hypot(TWO_PI * s[2], w * w);  /* tangential and centripetal parts */
+}
+
+double traj_unit_peak(traj_shape shape)
+{
+    const int samples = 20001;
+    const double h = 1.0 / (samples - 1);
+    const double ratio = (sqrt(5.0) - 1.0) / 2.0;
+    double best_value = -1.0, lo, hi, mid_value, best_grid;
+    int best = 0, i;
+    for (i = 0; i < samples; i++) {
+        double v = unit_magnitude(shape, i * h);
+        if (v > best_value) {  /* the first maximum, as Python's max() */
+            best_value = v;
+            best = i;
+        }
+    }
+    lo = fmax(0.0, (best - 1) * h);
+    hi = fmin(1.0, (best + 1) * h);
+    for (i = 0; i < 100; i++) {
+        double a = hi - ratio * (hi - lo);
+        double b = lo + ratio * (hi - lo);
+        if (unit_magnitude(shape, a) >= unit_magnitude(shape, b))
+            hi = b;
+        else
+            lo = a;
+        if (hi - lo < 1e-15)
+            break;
+    }
+    mid_value = unit_magnitude(shape, 0.5 * (lo + hi));
+    best_grid = unit_magnitude(shape, best * h);
+    return mid_value >= best_grid ? mid_value : best_grid;
+}
+
+static void embed(const double c[3], int iu, int iv, double u, double v, double out[3])
+{
+    out[0] = c[0];
+    out[1] = c[1];
+    out[2] = c[2];
+    out[iu] += u;
+    out[iv] += v;
+}
+
+static int fail(char *msg, size_t size, const char *name, double value, const char *unit, const char *rule)
+{
+    char r[40];
+    snprintf(msg, size, "%s = %s %s %s", name, py_repr(r, sizeof r, value), unit, rule);
+    return -1;
+}
+
+int traj_init(traj_path *path, const char *shape, double max_acceleration, double size,
+              const double center[3], const char *plane, double start_delay, char *msg, size_t msg_size)
+{
+    static const char *const axis_names[3] = {"center_x", "center_y", "center_z"};
+    static double peak[2] = {0.0, 0.0};  /* the unit peaks, computed once per process */
+    int i, k;
+    memset(path, 0, sizeof *path);
+    if (shape == NULL || (strcmp(shape, "triangle") && strcmp(shape, "circle") && strcmp(shape, "hold"))) {
+        snprintf(msg, msg_size, "shape = '%s' is not allowed; allowed: %s", shape ? shape : "", TRAJ_SHAPES_TEXT);
+        return -1;
+    }
+    path->shape = !strcmp(shape, "triangle") ? TRAJ_TRIANGLE : !strcmp(shape, "circle") ? TRAJ_CIRCLE : TRAJ_HOLD;
+    if (plane != NULL && !strcmp(plane, "xy")) {
+        path->iu = 0; path->iv = 1;
+    } else if (plane != NULL && !strcmp(plane, "yz")) {
+        path->iu = 1; path->iv = 2;
+    } else if (plane != NULL && !strcmp(plane, "zx")) {
+        path->iu = 2; path->iv = 0;
+    } else {
+        snprintf(msg, msg_size, "plane = '%s' is not allowed; allowed: %s", plane ? plane : "", TRAJ_PLANES_TEXT);
+        return -1;
+    }
+    for (i = 0; i < 3; i++) {
+        if (!isfinite(center[i]))
+            return fail(msg, msg_size, axis_names[i], center[i], "m", "must be a finite number");
+        path->center[i] = center[i];
+    }
+    if (!isfinite(start_delay))
+        return fail(msg, msg_size, "start_delay", start_delay, "s", "must be a finite number");
+    if (start_delay < 0.0)
+        return fail(msg, msg_size, "start_delay", start_delay, "s", "must be >= 0");
+    path->start_delay = start_delay;
+    if (path->shape != TRAJ_HOLD) {
+        if (!isfinite(max_acceleration))
+            return fail(msg, msg_size, "max_acceleration", max_acceleration, "m/s2", "must be a finite number");
+        if (max_acceleration <= 0.0)
+            return fail(msg, msg_size, "max_acceleration", max_acceleration, "m/s2", "must be > 0 (and finite)");
+        if (!isfinite(size))
+            return fail(msg, msg_size, "size", size, "m", "must be a finite number");
+        if (size <= 0.0)
+            return fail(msg, msg_size, "size", size, "m", "must be > 0 (and finite)");
+    }
+    path->max_acceleration = max_acceleration;
+    path->size = size;
+    if (path->shape == TRAJ_TRIANGLE) {
+        double radius = size / sqrt(3.0);
+        if (peak[0] == 0.0)
+            peak[0] = traj_unit_peak(TRAJ_TRIANGLE);
+        path->segment_time = sqrt(peak[0] * size / max_acceleration);
+        for (k = 0; k < 3; k++) {
+            double angle = 0.5 * TRAJ_PI + k * TWO_PI / 3.0;
+            embed(path->center, path->iu, path->iv, radius * cos(angle), radius * sin(angle), path->vertices[k]);
+        }
+        memcpy(path->vertices[3], path->vertices[0], sizeof path->vertices[0]);
+    } else if (path->shape == TRAJ_CIRCLE) {
+        if (peak[1] == 0.0)
+            peak[1] = traj_unit_peak(TRAJ_CIRCLE);
+        path->segment_time = sqrt(peak[1] * 0.5 * size / max_acceleration);
+        embed(path->center, path->iu, path->iv, 0.5 * size, 0.0, path->vertices[0]);
+    } else {
+        path->segment_time = 0.0;
+        memcpy(path->vertices[0], path->center, sizeof path->vertices[0]);
+    }
+    return 0;
+}
+
+double traj_duration(const traj_path *path)
+{
+    return path->shape == TRAJ_TRIANGLE ? 3.0 * path->segment_time : path->segment_time;
+}
+
+double traj_end_time(const traj_path *path)
+{
+    return path->start_delay + traj_duration(path);
+}
+
+static void set3(double *out, double a, double b, double c)
+{
+    if (out) {
+        out[0] = a;
+        out[1] = b;
+        out[2] = c;
+    }
+}
+
+void traj_state(const traj_path *path, double t, double p[3], double pd[3], double pdd[3])
+{
+    static const double zero[3] = {0.0, 0.0, 0.0};
+    double tm = t - path->start_delay, T = path->segment_time, s[3];
+    if (path->shape == TRAJ_HOLD || tm <= 0.0 || tm >= traj_duration(path)) {
+        const double *v = path->vertices[0];
+        set3(p, v[0], v[1], v[2]);
+        set3(pd, 0.0, 0.0, 0.0);
+        set3(pdd, 0.0, 0.0, 0.0);
+        return;
+    }
+    if (path->shape == TRAJ_TRIANGLE) {
+        int edge = (int)(tm / T);
+        const double *a, *b;
+        double d[3], k1, k2;
+        if (edge > 2)
+            edge = 2;
+        traj_quintic((tm - edge * T) / T, s);
+        a = path->vertices[edge];
+        b = path->vertices[edge + 1];
+        d[0] = b[0] - a[0];
+        d[1] = b[1] - a[1];
+        d[2] = b[2] - a[2];
+        k1 = s[1] / T;
+        k2 = s[2] / (T * T);
+        set3(p, a[0] + s[0] * d[0], a[1] + s[0] * d[1], a[2] + s[0] * d[2]);
+        set3(pd, k1 * d[0], k1 * d[1], k1 * d[2]);
+        set3(pdd, k2 * d[0], k2 * d[1], k2 * d[2]);
+        return;
+    }
+    {   /* circle */
+        double R = 0.5 * path->size, theta, w, wd, c, sn, out[3];
+        traj_quintic(tm / T, s);
+        theta = TWO_PI * s[0];
+        w = TWO_PI * s[1] / T;
+        wd = TWO_PI * s[2] / (T * T);
+        c = cos(theta);
+        sn = sin(theta);
+        embed(path->center, path->iu, path->iv, R * c, R * sn, out);
+        set3(p, out[0], out[1], out[2]);
+        embed(zero, path->iu, path->iv, -R * w * sn, R * w * c, out);
+        set3(pd, out[0], out[1], out[2]);
+        embed(zero, path->iu, path->iv, -R * (wd * sn + w * w * c), R * (wd * c - w * w * sn), out);
+        set3(pdd, out[0], out[1], out[2]);
+    }
+}
+
+char *traj_describe(const traj_path *path, char *buf, size_t size)
+{
+    static const char *const plane_names[3] = {"xy", "yz", "zx"};
+    char c0[32], c1[32], c2[32], sz[32];
+    py_g(c0, sizeof c0, path->center[0], 6);
+    py_g(c1, sizeof c1, path->center[1], 6);
+    py_g(c2, sizeof c2, path->center[2], 6);
+    if (path->shape == TRAJ_HOLD) {
+        snprintf(buf, size, "hold at (%s, %s, %s) m", c0, c1, c2);
+        return buf;
+    }
+    snprintf(buf, size, "%s (%s size = %s m, plane %s) centred at (%s, %s, %s) m",
+             path->shape == TRAJ_TRIANGLE ? "triangle" : "circle",
+             path->shape == TRAJ_TRIANGLE ? "edge" : "diameter", py_g(sz, sizeof sz, path->size, 6),
+             plane_names[path->iu], c0, c1, c2);
+    return buf;
+}
