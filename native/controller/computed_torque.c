@@ -1,0 +1,53 @@
+/* See computed_torque.h. */
+#include "computed_torque.h"
+
+#include <string.h>
+
+void ctc_init(ctc_controller *c, const rst_design *design, const robot_params *model, int preview_steps,
+              double force_limit)
+{
+    int i;
+    memset(c, 0, sizeof *c);
+    c->design = *design;
+    c->model = *model;
+    c->preview_steps = preview_steps;
+    c->force_limit = force_limit;
+    for (i = 0; i < 3; i++)
+        rst_filter_init(&c->axes[i], &c->design, preview_steps);
+}
+
+int ctc_forces(const ctc_controller *c, const double q_meas[3], const double qd_meas[3], const double r_newest[3],
+               double gamma[3], char *msg, size_t size)
+{
+    double w[3];
+    int i;
+    for (i = 0; i < 3; i++) {
+        if (c->started) {
+            w[i] = rst_output(&c->axes[i], q_meas[i], r_newest[i]);
+        } else {  /* histories at rest at the current inputs, not kept */
+            rst_filter at_rest = c->axes[i];
+            rst_filter_reset(&at_rest, q_meas[i], r_newest[i]);
+            w[i] = rst_output(&at_rest, q_meas[i], r_newest[i]);
+        }
+    }
+    if (robot_inverse_dynamics(&c->model, q_meas, qd_meas, w, gamma, msg, size))  /* Â(q) w + ĥ(q, q̇), eq. 1 */
+        return -1;
+    if (c->force_limit > 0.0)
+        for (i = 0; i < 3; i++) {
+            double g = gamma[i] > -c->force_limit ? gamma[i] : -c->force_limit;  /* max(-limit, g) */
+            gamma[i] = g < c->force_limit ? g : c->force_limit;                    /* min(limit, .) */
+        }
+    return 0;
+}
+
+void ctc_commit(ctc_controller *c, const double q_meas[3], const double r_newest[3])
+{
+    int i;
+    if (!c->started) {
+        for (i = 0; i < 3; i++)
+            rst_filter_reset(&c->axes[i], q_meas[i], r_newest[i]);
+        c->started = 1;
+    }
+    for (i = 0; i < 3; i++)
+        rst_commit(&c->axes[i], q_meas[i], r_newest[i]);
+}

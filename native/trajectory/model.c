@@ -1,0 +1,86 @@
+/* TrajectoryGenerator: the platform reference trajectories of the paper (§5.2) as a native FMU.
+ *
+ * Twin of src/trajectory_fmu/TrajectoryGenerator.py. No inputs; the outputs at the communication
+ * point t_k = t0 + k Te are the platform reference p(k Te) [m], q_ref = IGM(p(k Te)) [m] and the
+ * preview q_ref_preview = IGM(p((k + preview_steps) Te)) [m] for the controllers' reference FIFO
+ * (DESIGN.md §4). The figure (trajectory_path.c) and its feasibility check (feasibility.c) are
+ * plain C without FMI; this file only maps the FMU variables onto them. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "feasibility.h"
+#include "model.h"
+
+void model_reset(Model *m)
+{
+    memset(&m->s, 0, sizeof m->s);
+}
+
+/* x_ref.. q_ref.. q_ref_preview.. of sample k (the figure was checked at every sample: the IGM
+ * cannot fail there) */
+static void publish(Model *m)
+{
+    const double Te = m->v.sample_time;
+    double p[3], q[3], ahead[3], qa[3];
+    char unused[256];
+    traj_state(&m->s.path, (double)m->s.index * Te, p, NULL, NULL);
+    traj_state(&m->s.path, (double)(m->s.index + m->v.preview_steps) * Te, ahead, NULL, NULL);
+    if (robot_igm(&m->s.robot, p, q, unused, sizeof unused) || robot_igm(&m->s.robot, ahead, qa, unused, sizeof unused)) {
+        q[0] = q[1] = q[2] = qa[0] = qa[1] = qa[2] = NAN;
+    }
+    m->v.x_ref = p[0];
+    m->v.y_ref = p[1];
+    m->v.z_ref = p[2];
+    m->v.q_ref_1 = q[0];
+    m->v.q_ref_2 = q[1];
+    m->v.q_ref_3 = q[2];
+    m->v.q_ref_preview_1 = qa[0];
+    m->v.q_ref_preview_2 = qa[1];
+    m->v.q_ref_preview_3 = qa[2];
+}
+
+ModelStatus model_initialize(Model *m)
+{
+    const double Te = m->v.sample_time;
+    const int P = m->v.preview_steps;
+    const double center[3] = {m->v.center_x, m->v.center_y, m->v.center_z};
+    char msg[1024], a[32], b[32], c[32];
+    m->s.ready = 0;
+    if (m->v.start_delay < P * Te * (1.0 - 1e-9))
+        return model_fail(m, "start_delay = %s s is too short: it must be >= preview_steps * sample_time = %d * %s s "
+                             "= %s s, so that the controller's reference FIFO is filled at rest",
+                          py_repr(a, sizeof a, m->v.start_delay), P, py_repr(b, sizeof b, Te), py_g(c, sizeof c, P * Te, 6));
+    if (robot_nominal_with_leg_length(&m->s.robot, m->v.leg_length, msg, sizeof msg))
+        return model_fail(m, "%s", msg);
+    if (traj_init(&m->s.path, m->v.shape, m->v.max_acceleration, m->v.size, center, m->v.plane, m->v.start_delay,
+                  msg, sizeof msg))
+        return model_fail(m, "%s", msg);
+    /* checked at the samples the FMU outputs: the reference exists only there */
+    if (traj_check_feasible(&m->s.path, &m->s.robot, m->v.force_limit, Te, NULL, msg, sizeof msg))
+        return model_fail(m, "%s", msg);
+    m->s.index = 0;
+    m->s.ready = 1;
+    publish(m);
+    return MODEL_OK;
+}
+
+void model_evaluate(Model *m)
+{
+    (void)m;  /* no inputs: the outputs depend on the sample index only */
+}
+
+ModelStatus model_do_step(Model *m, double time, double step_size)
+{
+    const double Te = m->v.sample_time;
+    char a[32], b[32], c[32];
+    if (fabs(step_size - Te) > 1e-9 * Te) {
+        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %s s: communication step %s s differs from sample_time = %s s: "
+                  "the reference is sampled at a fixed sample time", m->instance_name, py_g(a, sizeof a, time + step_size, 6),
+                  py_repr(b, sizeof b, step_size), py_repr(c, sizeof c, Te));
+        return MODEL_DISCARD;
+    }
+    m->s.index += 1;
+    publish(m);
+    return MODEL_OK;
+}
