@@ -3,13 +3,14 @@
 
 #include <string.h>
 
-void ctc_init(ctc_controller *c, const rst_design *design, const robot_params *model, int preview_steps,
+void ctc_init(ctc_controller *c, const rst_design *design, const OgRobot *model, int preview_steps,
               double force_limit)
 {
     int i;
     memset(c, 0, sizeof *c);
     c->design = *design;
     c->model = *model;
+    og_inverse_init(&c->inverse, &c->model, 0.0);
     c->preview_steps = preview_steps;
     c->force_limit = force_limit;
     for (i = 0; i < 3; i++)
@@ -30,7 +31,7 @@ int ctc_forces(const ctc_controller *c, const double q_meas[3], const double qd_
             w[i] = rst_output(&at_rest, q_meas[i], r_newest[i]);
         }
     }
-    if (robot_inverse_dynamics(&c->model, q_meas, qd_meas, w, gamma, msg, size))  /* Â(q) w + ĥ(q, q̇), eq. 1 */
+    if (!og_inverse(&c->inverse, q_meas, qd_meas, w, NULL, gamma, msg, size))  /* Â(q) w + ĥ(q, q̇), eq. 1 */
         return -1;
     if (c->force_limit > 0.0)
         for (i = 0; i < 3; i++) {

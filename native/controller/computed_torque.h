@@ -14,7 +14,8 @@
 
 typedef struct {
     rst_design design;     /* the outer loop's polynomials (same on the three axes) */
-    robot_params model;    /* nominal model of the inner loop */
+    OgRobot model;         /* nominal model of the inner loop */
+    OgInverse inverse;     /* its inverse dynamics Â(q) w + ĥ(q, q̇) (points at model) */
     int preview_steps;     /* P: the reference input is r(t+P) [m] */
     double force_limit;    /* saturation of each |Γ_i| [N], 0 = none */
     int started;           /* histories filled by the first commit */
@@ -22,7 +23,7 @@ typedef struct {
 } ctc_controller;
 
 /* Bind the design (copied) and the model; the histories start at the first commit. */
-void ctc_init(ctc_controller *c, const rst_design *design, const robot_params *model, int preview_steps,
+void ctc_init(ctc_controller *c, const rst_design *design, const OgRobot *model, int preview_steps,
               double force_limit);
 
 /* Actuator forces Γ [N] for the inputs of the current sample (pure). Returns 0, or -1 with a

@@ -35,7 +35,7 @@ static int read_inputs(const Model *m, double r[3], double q[3], double qd[3], c
     for (i = 0; i < 9; i++)
         if (!isfinite(values[i])) {
             char a[32];
-            snprintf(msg, size, "input %s = %s %s must be finite", INPUT_NAMES[i], py_repr(a, sizeof a, values[i]),
+            snprintf(msg, size, "input %s = %s %s must be finite", INPUT_NAMES[i], model_repr(values[i], a),
                      i >= 6 ? "m/s" : "m");
             return -1;
         }
@@ -86,8 +86,8 @@ static ModelStatus load_design(Model *m, rst_design *d)
     }
     if (fabs(d->Te - m->v.sample_time) > 1e-12 * m->v.sample_time) {
         char a[32], b[32];
-        return model_fail(m, "the RST design's Te = %s s differs from sample_time = %s s", py_repr(a, sizeof a, d->Te),
-                          py_repr(b, sizeof b, m->v.sample_time));
+        return model_fail(m, "the RST design's Te = %s s differs from sample_time = %s s", model_repr(d->Te, a),
+                          model_repr(m->v.sample_time, b));
     }
     return MODEL_OK;
 }
@@ -95,7 +95,7 @@ static ModelStatus load_design(Model *m, rst_design *d)
 ModelStatus model_initialize(Model *m)
 {
     rst_design design;
-    robot_params nominal;
+    OgRobot nominal;
     char msg[1024];
     double r[3], q[3], f[3];
     m->s.ready = 0;
@@ -105,9 +105,17 @@ ModelStatus model_initialize(Model *m)
         return model_fail(m, "preview_steps = %d is too small for this design: its T uses r(t + %d), so preview_steps "
                              "must be >= %d (and the trajectory's preview_steps equal to it)",
                           m->v.preview_steps, design.T_lead, design.T_lead);
-    if (robot_params_from_variables(&nominal, m->v.leg_length, m->v.platform_mass, m->v.carriage_mass,
-                                    m->v.rotor_mass, m->v.leg_mass, m->v.viscous_friction, m->v.coulomb_friction,
-                                    m->v.friction_velocity, m->v.gravity, msg, sizeof msg))
+    og_robot_nominal(&nominal);  /* the workspace; every model parameter is an FMU variable */
+    nominal.leg_length[0] = nominal.leg_length[1] = nominal.leg_length[2] = m->v.leg_length;
+    nominal.platform_mass = m->v.platform_mass;
+    nominal.carriage_mass = m->v.carriage_mass;
+    nominal.rotor_mass = m->v.rotor_mass;
+    nominal.leg_mass = m->v.leg_mass;
+    nominal.viscous_friction = m->v.viscous_friction;
+    nominal.coulomb_friction = m->v.coulomb_friction;
+    nominal.friction_velocity = m->v.friction_velocity;
+    nominal.gravity = m->v.gravity;
+    if (!og_robot_check(&nominal, msg, sizeof msg))
         return model_fail(m, "%s", msg);
     ctc_init(&m->s.law, &design, &nominal, m->v.preview_steps, m->v.force_limit);
     m->s.ready = 1;
@@ -136,16 +144,15 @@ ModelStatus model_do_step(Model *m, double time, double step_size)
 {
     const double Te = m->v.sample_time;
     double r[3], q[3], f[3];
-    char msg[512], a[32], b[32], c[32];
+    char msg[512], b[32], c[32];
     if (fabs(step_size - Te) > 1e-9 * Te) {
-        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %s s: communication step %s s differs from sample_time = %s s: "
-                  "the RST law runs at a fixed sample time", m->instance_name, py_g(a, sizeof a, time + step_size, 6),
-                  py_repr(b, sizeof b, step_size), py_repr(c, sizeof c, Te));
+        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %.6g s: communication step %s s differs from sample_time = %s s: "
+                  "the RST law runs at a fixed sample time", m->instance_name, time + step_size,
+                  model_repr(step_size, b), model_repr(Te, c));
         return MODEL_DISCARD;
     }
     if (law(m, r, q, f, msg, sizeof msg)) {
-        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %s s: %s", m->instance_name,
-                  py_g(a, sizeof a, time + step_size, 6), msg);
+        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %.6g s: %s", m->instance_name, time + step_size, msg);
         return MODEL_DISCARD;
     }
     ctc_commit(&m->s.law, q, r);

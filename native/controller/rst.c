@@ -5,7 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "pyfmt.h"
+#include "model.h"
+
 
 int rst_check(const rst_design *d, char *msg, size_t size)
 {
@@ -25,7 +26,7 @@ int rst_check(const rst_design *d, char *msg, size_t size)
         for (i = 0; i < counts[k]; i++)
             if (!isfinite(coeffs[k][i])) {
                 char c[40];
-                snprintf(msg, size, "%s[%d] must be finite, got %s", names[k], i, py_repr(c, sizeof c, coeffs[k][i]));
+                snprintf(msg, size, "%s[%d] must be finite, got %s", names[k], i, model_repr(coeffs[k][i], c));
                 return -1;
             }
     }
@@ -39,7 +40,7 @@ int rst_check(const rst_design *d, char *msg, size_t size)
     }
     if (!(isfinite(d->Te) && d->Te > 0.0)) {
         char te[40];
-        snprintf(msg, size, "Te must be a finite sample period > 0 s, got %s", py_repr(te, sizeof te, d->Te));
+        snprintf(msg, size, "Te must be a finite sample period > 0 s, got %s", model_repr(d->Te, te));
         return -1;
     }
     return 0;

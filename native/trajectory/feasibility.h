@@ -13,7 +13,7 @@
 /* Check the motion sampled every sample_time [s] (and at its end). force_limit [N], 0 disables
  * the force check. Returns 0 (and the largest |Γ_i| [N] in *peak when non-NULL), or -1 with the
  * Python flavour's message in msg. */
-int traj_check_feasible(const traj_path *path, const robot_params *robot, double force_limit,
+int traj_check_feasible(const traj_path *path, const OgRobot *robot, double force_limit,
                         double sample_time, double *peak, char *msg, size_t size);
 
 #endif

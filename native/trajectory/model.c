@@ -23,10 +23,9 @@ static void publish(Model *m)
 {
     const double Te = m->v.sample_time;
     double p[3], q[3], ahead[3], qa[3];
-    char unused[256];
     traj_state(&m->s.path, (double)m->s.index * Te, p, NULL, NULL);
     traj_state(&m->s.path, (double)(m->s.index + m->v.preview_steps) * Te, ahead, NULL, NULL);
-    if (robot_igm(&m->s.robot, p, q, unused, sizeof unused) || robot_igm(&m->s.robot, ahead, qa, unused, sizeof unused)) {
+    if (!og_igm(&m->s.robot, p, q, NULL, 0) || !og_igm(&m->s.robot, ahead, qa, NULL, 0)) {
         q[0] = q[1] = q[2] = qa[0] = qa[1] = qa[2] = NAN;
     }
     m->v.x_ref = p[0];
@@ -45,13 +44,15 @@ ModelStatus model_initialize(Model *m)
     const double Te = m->v.sample_time;
     const int P = m->v.preview_steps;
     const double center[3] = {m->v.center_x, m->v.center_y, m->v.center_z};
-    char msg[1024], a[32], b[32], c[32];
+    char msg[1024], a[32], b[32];
     m->s.ready = 0;
     if (m->v.start_delay < P * Te * (1.0 - 1e-9))
         return model_fail(m, "start_delay = %s s is too short: it must be >= preview_steps * sample_time = %d * %s s "
-                             "= %s s, so that the controller's reference FIFO is filled at rest",
-                          py_repr(a, sizeof a, m->v.start_delay), P, py_repr(b, sizeof b, Te), py_g(c, sizeof c, P * Te, 6));
-    if (robot_nominal_with_leg_length(&m->s.robot, m->v.leg_length, msg, sizeof msg))
+                             "= %.6g s, so that the controller's reference FIFO is filled at rest",
+                          model_repr(m->v.start_delay, a), P, model_repr(Te, b), P * Te);
+    og_robot_nominal(&m->s.robot);  /* RobotParameters(leg_length_i = leg_length): nominal otherwise */
+    m->s.robot.leg_length[0] = m->s.robot.leg_length[1] = m->s.robot.leg_length[2] = m->v.leg_length;
+    if (!og_robot_check(&m->s.robot, msg, sizeof msg))
         return model_fail(m, "%s", msg);
     if (traj_init(&m->s.path, m->v.shape, m->v.max_acceleration, m->v.size, center, m->v.plane, m->v.start_delay,
                   msg, sizeof msg))
@@ -73,11 +74,11 @@ void model_evaluate(Model *m)
 ModelStatus model_do_step(Model *m, double time, double step_size)
 {
     const double Te = m->v.sample_time;
-    char a[32], b[32], c[32];
+    char b[32], c[32];
     if (fabs(step_size - Te) > 1e-9 * Te) {
-        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %s s: communication step %s s differs from sample_time = %s s: "
-                  "the reference is sampled at a fixed sample time", m->instance_name, py_g(a, sizeof a, time + step_size, 6),
-                  py_repr(b, sizeof b, step_size), py_repr(c, sizeof c, Te));
+        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %.6g s: communication step %s s differs from sample_time = %s s: "
+                  "the reference is sampled at a fixed sample time", m->instance_name, time + step_size,
+                  model_repr(step_size, b), model_repr(Te, c));
         return MODEL_DISCARD;
     }
     m->s.index += 1;

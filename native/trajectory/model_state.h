@@ -8,7 +8,7 @@
 struct ModelState {
     int ready;            /* built by model_initialize */
     traj_path path;       /* the figure */
-    robot_params robot;   /* nominal model of the IGM and of the feasibility check */
+    OgRobot robot;           /* nominal model of the IGM and of the feasibility check */
     long index;           /* k: the outputs are those of t = k Te */
 };
 

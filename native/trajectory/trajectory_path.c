@@ -5,7 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "pyfmt.h"
+#include "model.h"
+
 
 #define TRAJ_PI 3.14159265358979323846 /* math.pi */
 #define TWO_PI (2.0 * TRAJ_PI)
@@ -75,7 +76,7 @@ static void embed(const double c[3], int iu, int iv, double u, double v, double 
 static int fail(char *msg, size_t size, const char *name, double value, const char *unit, const char *rule)
 {
     char r[40];
-    snprintf(msg, size, "%s = %s %s %s", name, py_repr(r, sizeof r, value), unit, rule);
+    snprintf(msg, size, "%s = %s %s %s", name, model_repr(value, r), unit, rule);
     return -1;
 }
 
@@ -214,17 +215,13 @@ void traj_state(const traj_path *path, double t, double p[3], double pd[3], doub
 char *traj_describe(const traj_path *path, char *buf, size_t size)
 {
     static const char *const plane_names[3] = {"xy", "yz", "zx"};
-    char c0[32], c1[32], c2[32], sz[32];
-    py_g(c0, sizeof c0, path->center[0], 6);
-    py_g(c1, sizeof c1, path->center[1], 6);
-    py_g(c2, sizeof c2, path->center[2], 6);
+    const double *c = path->center;
     if (path->shape == TRAJ_HOLD) {
-        snprintf(buf, size, "hold at (%s, %s, %s) m", c0, c1, c2);
+        snprintf(buf, size, "hold at (%.6g, %.6g, %.6g) m", c[0], c[1], c[2]);
         return buf;
     }
-    snprintf(buf, size, "%s (%s size = %s m, plane %s) centred at (%s, %s, %s) m",
-             path->shape == TRAJ_TRIANGLE ? "triangle" : "circle",
-             path->shape == TRAJ_TRIANGLE ? "edge" : "diameter", py_g(sz, sizeof sz, path->size, 6),
-             plane_names[path->iu], c0, c1, c2);
+    snprintf(buf, size, "%s (%s size = %.6g m, plane %s) centred at (%.6g, %.6g, %.6g) m",
+             path->shape == TRAJ_TRIANGLE ? "triangle" : "circle", path->shape == TRAJ_TRIANGLE ? "edge" : "diameter",
+             path->size, plane_names[path->iu], c[0], c[1], c[2]);
     return buf;
 }
