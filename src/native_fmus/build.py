@@ -118,6 +118,8 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
     with tempfile.TemporaryDirectory(prefix=f"native_{identifier}_") as tmp:
         root = Path(tmp) / identifier
         c_files = stage_sources(model, interface, token, root / "sources")
+        if model.sources is not None:  # generated C files (a header: the C file list is unchanged)
+            model.sources(python_fmu, root / "sources")
         compile_linux64(root / "sources", root / "binaries" / "linux64" / f"{identifier}.so")
         if win64 and compile_win64(root / "sources", root / "binaries" / "win64" / f"{identifier}.dll") is None:
             raise NativeBuildError(f"{MINGW} is missing: install gcc-mingw-w64-x86-64 "

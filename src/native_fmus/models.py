@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
 
+from .controller_designs import design_sources
+
 __all__ = ["NativeModel", "NATIVE_MODELS", "NATIVE_ROOT", "native_model"]
 
 NATIVE_ROOT = Path(__file__).resolve().parent.parent.parent / "native"
@@ -30,15 +32,23 @@ class NativeModel:
         Model folder under ``native/`` (``model_state.h``, ``model.c`` and any other ``*.c``/``*.h``).
     resources : callable, optional
         ``resources(folder: Path)`` writes extra files into the FMU's ``resources/`` folder.
+    sources : callable, optional
+        ``sources(python_fmu: Path, folder: Path)`` writes generated C files into ``sources/``
+        before compilation (a controller's ``designs.h``, from its twin's designs).
     """
 
     model_identifier: str
     folder: str
     resources: Optional[Callable[[Path], None]] = None
+    sources: Optional[Callable[[Path, Path], None]] = None
 
 
 NATIVE_MODELS: tuple[NativeModel, ...] = (
     NativeModel("OrthoglidePlant", "plant"),
+    NativeModel("TrajectoryGenerator", "trajectory"),
+    NativeModel("CtcController", "controller", sources=design_sources("ctc")),
+    NativeModel("GpcController", "controller", sources=design_sources("gpc")),
+    NativeModel("RgpcController", "controller", sources=design_sources("rgpc")),
 )
 
 
