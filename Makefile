@@ -20,17 +20,17 @@ $(VENV)/.installed: pyproject.toml
 
 venv: $(VENV)/.installed
 
-fmus: venv
+fmus: venv system-deps
 	$(CLI) build --out fmus
 
 system-deps:
 	bash scripts/install-system-deps.sh
 
-test: fmus system-deps
+test: system-deps fmus
 	$(PY) -m pytest -n $(JOBS) -q
 
 reproduce: fmus
 	$(CLI) campaign paper --out results/paper --jobs $(JOBS) --fmus fmus
 
 clean:
-	rm -rf fmus/*.fmu fmus/manifest.json results .pytest_cache
+	rm -rf fmus/*.fmu fmus/manifest.json fmus/native results .pytest_cache

@@ -3,6 +3,7 @@
 #   libtbb12              Intel oneTBB runtime, linked by ecospy's native `ecos` / `proxyfmu` binaries
 #                         (third-party co-simulation hosts, `orthoglide host-run`).
 #   gcc, libc6-dev        the C compiler of the native FMUs (src/native_fmus, native/).
+#   cmake                 FMPy's rebuild of an FMU from its sources (fmpy.build, tests/native).
 #   gcc-mingw-w64-x86-64  mingw-w64 cross compiler of the native FMUs' win64 DLLs.
 #   wine64                runs the win64 test host that checks those DLLs (tests/native).
 # Idempotent and fast when everything is present (one dpkg query, no network). Installs with apt-get
@@ -10,7 +11,7 @@
 # so that `make test` still runs (the ecos tests then skip and say why).
 set -euo pipefail
 
-PACKAGES=(libtbb12 gcc libc6-dev gcc-mingw-w64-x86-64 wine64)
+PACKAGES=(libtbb12 gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64)
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do

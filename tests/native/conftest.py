@@ -21,8 +21,12 @@ def _native_is_current(fmu_dir: Path) -> bool:
         return False
     if data.get("source_hash") != json.loads(python_manifest.read_text()).get("source_hash"):
         return False
-    return all(m.model_identifier in data.get("fmus", {}) and (fmu_dir / "native" / f"{m.model_identifier}.fmu").exists()
-               for m in NATIVE_MODELS)
+    from native_fmus.compiler import MINGW
+
+    win64 = shutil.which(MINGW) is not None  # a build without the DLL is stale once mingw-w64 is there
+    fmus = data.get("fmus", {})
+    return all(m.model_identifier in fmus and fmus[m.model_identifier].get("win64") == win64
+               and (fmu_dir / "native" / f"{m.model_identifier}.fmu").exists() for m in NATIVE_MODELS)
 
 
 @pytest.fixture(scope="session")

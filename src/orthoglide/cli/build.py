@@ -1,24 +1,64 @@
-"""``orthoglide build``: build the FMUs into a folder (:func:`orthoglide.build.build_fmus`)."""
+"""``orthoglide build``: build the FMUs into a folder (:func:`orthoglide.build.build_fmus`), and
+their native (C99) twins into ``<folder>/native`` (:func:`native_fmus.build_native_fmus`)."""
 
 from __future__ import annotations
 
 import argparse
+import shutil
+import sys
+from pathlib import Path
 
 __all__ = ["add_build_parser"]
+
+FLAVOURS = ("both", "python", "native")
+
+
+def _build_native(args: argparse.Namespace) -> int:
+    from native_fmus import NATIVE_MODELS, NativeBuildError, build_native_fmus
+    from native_fmus.compiler import MINGW, find_c_compiler
+
+    if find_c_compiler() is None:
+        print("orthoglide build: no C compiler (cc, gcc or clang) for the native FMUs: run "
+              "scripts/install-system-deps.sh, or build with --flavour python", file=sys.stderr)
+        return 1
+    only = None
+    if args.only:
+        only = [m.model_identifier for m in NATIVE_MODELS if m.model_identifier in args.only]
+        if not only:
+            return 0
+    win64 = shutil.which(MINGW) is not None
+    if not win64:
+        print(f"orthoglide build: {MINGW} not found, native FMUs without their win64 DLL "
+              "(scripts/install-system-deps.sh installs mingw-w64)", file=sys.stderr)
+    try:
+        manifest = build_native_fmus(args.out, Path(args.out) / "native", only=only, win64=win64,
+                                     progress=lambda line: None)
+    except NativeBuildError as err:
+        print(f"orthoglide build: {err}", file=sys.stderr)
+        return 1
+    print(f"{len(manifest['fmus'])} native FMU(s) in {Path(args.out) / 'native'} "
+          f"(C sources {manifest['native_source_hash'][:12]})")
+    return 0
 
 
 def _cmd_build(args: argparse.Namespace) -> int:
     from ..build import build_fmus
 
-    manifest = build_fmus(args.out, only=args.only or None)
-    print(f"{len(manifest['fmus'])} FMU(s) in {args.out} (source {manifest['source_hash'][:12]})")
+    if args.flavour in ("both", "python"):
+        manifest = build_fmus(args.out, only=args.only or None)
+        print(f"{len(manifest['fmus'])} FMU(s) in {args.out} (source {manifest['source_hash'][:12]})")
+    if args.flavour in ("both", "native"):
+        return _build_native(args)
     return 0
 
 
 def add_build_parser(sub) -> argparse.ArgumentParser:
     """Register ``build`` on an argparse ``subparsers`` object."""
-    p = sub.add_parser("build", help="build the FMUs into a folder (default fmus/)")
+    p = sub.add_parser("build", help="build the FMUs into a folder (default fmus/), native twins in fmus/native")
     p.add_argument("--out", default="fmus", help="destination folder (default: fmus)")
     p.add_argument("--only", nargs="*", help="model identifiers to build (default: all)")
+    p.add_argument("--flavour", choices=FLAVOURS, default="both",
+                   help="pythonfmu FMUs, their native (C99) twins in <out>/native (built from the pythonfmu "
+                        "ones, which must exist), or both (default)")
     p.set_defaults(func=_cmd_build)
     return p

@@ -1,0 +1,73 @@
+"""A native FMU rebuilt from its sources/ alone (binaries removed) gives the same results: once with
+the compiler line documented in sources/README.txt, once with FMPy's own build utility (CMake over
+the modelDescription's <SourceFiles>)."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import pytest
+from fmpy.validation import validate_fmu
+
+from native_loop import run_plant
+from test_fmi_layer import unzip
+
+HOLD_Y = 72.594  # [N]
+
+
+def _forces(k: int):
+    return (25.0 * math.sin(0.04 * k), HOLD_Y + 30.0 * math.cos(0.05 * k), 15.0 * math.sin(0.06 * k))
+
+
+PARAMETERS = dict(seed=9, velocity_noise_variance=1e-6, leg_mass_error=0.2, load_mass=1.0, load_time=0.1)
+
+
+def _zip(folder: Path, fmu: Path) -> Path:
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
+        for path in sorted(folder.rglob("*")):
+            if path.is_file():
+                archive.write(path, path.relative_to(folder).as_posix())
+    return fmu
+
+
+@pytest.fixture
+def stripped(native_fmu_dir, tmp_path) -> Path:
+    """The unzipped plant FMU without its binaries/."""
+    folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path / "OrthoglidePlant")
+    shutil.rmtree(folder / "binaries")
+    return folder
+
+
+def _documented_line(sources: Path) -> str:
+    lines = [line.strip() for line in (sources / "README.txt").read_text().splitlines()]
+    return next(line for line in lines if line.startswith("cc "))
+
+
+def test_rebuilt_with_the_documented_compiler_line(native_fmu_dir, stripped, tmp_path):
+    sources = stripped / "sources"
+    subprocess.run(_documented_line(sources), shell=True, cwd=sources, check=True, capture_output=True)
+    (stripped / "binaries" / "linux64").mkdir(parents=True)
+    shutil.move(sources / "OrthoglidePlant.so", stripped / "binaries" / "linux64" / "OrthoglidePlant.so")
+    rebuilt = _zip(stripped, tmp_path / "OrthoglidePlant.fmu")
+    assert validate_fmu(str(rebuilt)) == []
+    original = run_plant(native_fmu_dir / "OrthoglidePlant.fmu", PARAMETERS, _forces, 120)
+    assert run_plant(rebuilt, PARAMETERS, _forces, 120) == original
+
+
+def test_rebuilt_with_fmpy_build_platform_binary(native_fmu_dir, stripped, tmp_path):
+    from fmpy.build import build_platform_binary
+
+    assert shutil.which("cmake"), "cmake is needed by fmpy.build (scripts/install-system-deps.sh installs it)"
+    (tmp_path / "cmake-build").mkdir()
+    build_platform_binary(stripped, build_dir=tmp_path / "cmake-build")
+    assert (stripped / "binaries" / "linux64" / "OrthoglidePlant.so").is_file()
+    rebuilt = _zip(stripped, tmp_path / "OrthoglidePlant.fmu")
+    original = run_plant(native_fmu_dir / "OrthoglidePlant.fmu", PARAMETERS, _forces, 120)
+    again = run_plant(rebuilt, PARAMETERS, _forces, 120)
+    # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same
+    worst = max(abs(a - b) / max(abs(a), abs(b), 1e-300) for ra, rb in zip(original, again) for a, b in zip(ra, rb))
+    assert worst <= 1e-12

@@ -1,0 +1,108 @@
+"""The win64 DLL of a native FMU (cross-compiled with mingw-w64): it exports exactly the FMI 2.0
+functions, and a win64 console host (fmu_host.c) that loads it under wine64 and steps it gives the
+samples of the linux64 binary."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import struct
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+from fmpy import read_model_description
+
+from native_fmus.compiler import MINGW
+from test_fmi_layer import HOST, compile_host, unzip
+
+FMI2_FUNCTIONS = {
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
+    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
+    "fmi2Reset", "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal",
+    "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
+    "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+}
+
+
+def pe_exports(path: Path) -> tuple[int, set[str]]:
+    """(machine, exported names) of a PE DLL, read from its export directory."""
+    data = path.read_bytes()
+    pe = struct.unpack_from("<I", data, 0x3C)[0]
+    assert data[pe:pe + 4] == b"PE\0\0", f"{path} is not a PE file"
+    machine, sections, _, _, _, optional_size, _ = struct.unpack_from("<HHIIIHH", data, pe + 4)
+    optional = pe + 24
+    assert struct.unpack_from("<H", data, optional)[0] == 0x20B, "not PE32+ (64-bit)"
+    export_rva = struct.unpack_from("<I", data, optional + 112)[0]
+    table = [struct.unpack_from("<8sIIII", data, optional + optional_size + 40 * i) for i in range(sections)]
+
+    def offset(rva: int) -> int:
+        for _, size, address, raw_size, raw in table:
+            if address <= rva < address + max(size, raw_size):
+                return rva - address + raw
+        raise ValueError(f"RVA {rva:#x} in no section")
+
+    directory = offset(export_rva)
+    count, _, names_rva = struct.unpack_from("<III", data, directory + 24)[0], None, struct.unpack_from("<I", data, directory + 32)[0]
+    names = set()
+    for i in range(count):
+        name = offset(struct.unpack_from("<I", data, offset(names_rva) + 4 * i)[0])
+        names.add(data[name:data.index(b"\0", name)].decode())
+    return machine, names
+
+
+@pytest.fixture(scope="module")
+def plant(native_fmu_dir, tmp_path_factory):
+    folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path_factory.mktemp("win64") / "fmu")
+    return folder, read_model_description(str(folder))
+
+
+def test_dll_exports_exactly_the_fmi2_functions(plant):
+    folder, _ = plant
+    machine, names = pe_exports(folder / "binaries" / "win64" / "OrthoglidePlant.dll")
+    assert machine == 0x8664  # x86-64
+    assert names == FMI2_FUNCTIONS
+
+
+def _wine() -> str | None:
+    return shutil.which("wine64") or next((p for p in ("/usr/lib/wine/wine64",) if os.access(p, os.X_OK)), None)
+
+
+def test_dll_steps_under_wine64_like_the_linux64_binary(plant, tmp_path):
+    wine = _wine()
+    if wine is None or shutil.which(MINGW) is None:
+        pytest.skip("wine64 or mingw-w64 missing: scripts/install-system-deps.sh installs them "
+                    "(the DLL's exports are still checked above)")
+    import fmpy
+
+    folder, md = plant
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    exe = tmp_path / "fmu_host.exe"
+    subprocess.run([MINGW, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{Path(fmpy.__file__).parent / 'c-code'}",
+                    "-o", str(exe), str(HOST)], check=True, capture_output=True, text=True)
+    args = ["200", "2.5e-3", f"p:{vr['velocity_noise_variance']}=1e-6",
+            f"p:{vr['platform_mass_error']}=0.2", f"i:{vr['force_1']}=12.0", f"i:{vr['force_2']}=90.0",
+            f"i:{vr['force_3']}=-8.0",
+            *(f"o:{vr[n]}" for n in ("q_1", "q_2", "q_3", "qd_2", "q_meas_1", "qd_meas_3", "x", "y", "z"))]
+    uri = (folder / "resources").as_uri()
+    linux = subprocess.run([str(compile_host(tmp_path / "fmu_host")), "run",
+                            folder / "binaries" / "linux64" / "OrthoglidePlant.so", md.guid, uri, *args],
+                           capture_output=True, text=True, check=True).stdout
+    dll = "Z:" + str(folder / "binaries" / "win64" / "OrthoglidePlant.dll").replace("/", "\\")
+    prefix = Path(tempfile.gettempdir()) / f"orthoglide-wine-{os.getuid()}"
+    env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+    windows = subprocess.run([wine, str(exe), "run", dll, md.guid, uri, *args], capture_output=True, text=True,
+                             env=env, timeout=300)
+    assert windows.returncode == 0, windows.stderr
+    rows_linux = [list(map(float, line.split())) for line in linux.splitlines()]
+    rows_windows = [list(map(float, line.split())) for line in windows.stdout.replace("\r", "").splitlines()]
+    assert len(rows_windows) == len(rows_linux) == 201
+    worst = max(abs(a - b) / max(abs(a), abs(b), 1e-300) for ra, rb in zip(rows_linux, rows_windows)
+                for a, b in zip(ra, rb))
+    print(f"win64 vs linux64: largest relative difference {worst:.3g}")
+    assert worst <= 1e-12, worst
+    assert rows_windows[-1][1] > rows_windows[0][1] + 1e-3  # the y carriage rose (m)
