@@ -124,7 +124,7 @@ def bandwidth(sys, dbdrop: float = -3.0) -> float:
 def resonance_peak_db(sys) -> tuple[float, float]:
     """``(20 log10(max_ω |H| / |H(1)|) [dB], pulsation of the peak [rad/s])`` over [0, π/Te].
 
-    0 dB at pulsation 0 when |H| never exceeds its DC gain.
+    ``(0.0, 0.0)`` when |H| never exceeds its DC gain (by more than 1e-9 of it).
     """
     Te = _check_discrete(sys)
     dc = abs(float(np.real(sys.dcgain())))
@@ -137,6 +137,8 @@ def resonance_peak_db(sys) -> tuple[float, float]:
                               method="bounded", options={"xatol": 1e-9})
         if -res.fun > m_peak:
             w_peak, m_peak = float(res.x), -float(res.fun)
+    if m_peak <= dc * (1.0 + 1e-9):  # no peak: |H| stays at or below its DC gain (rounding aside)
+        return 0.0, 0.0
     return float(20.0 * np.log10(m_peak / dc)), float(w_peak)
 
 

@@ -27,10 +27,14 @@ def test_campaign_writes_tables_figures_and_report(campaign):
     assert list(disturbance.columns) == ["controller", "load_mass_kg", "peak_error_m", "settling_time_s"]
     assert sorted(disturbance["controller"]) == ["ctc", "gpc", "rgpc"]
     for name in ("fig10_paths_triangle.png", "fig11_errors_circle.png", "fig12_rmse_vs_acceleration.png",
-                 "fig13_force_noise_triangle.png", "fig14_load_step.png", "rgpc_tradeoff.png"):
+                 "fig13_force_noise_triangle.png", "fig14_load_step.png", "rgpc_tradeoff.png",
+                 "fig9_templates.png", "bode_reference.png", "noise_sensitivity.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     text = report.read_text()
-    assert "## The paper's claims" in text and text.count("| holds |") + text.count("does not hold") == 6
+    assert "## The paper's claims" in text and text.count("| holds |") + text.count("does not hold") == 7
+    assert "| GPC has the bandwidth and damping of CTC" in text
+    assert text.count("stays inside its template") + text.count("leaves its template") == 4  # Fig. 9
+    assert sorted(pd.read_csv(out / "loops.csv")["controller"]) == ["ctc", "gpc", "rgpc"]
     assert "exceeds the nominal 400 N" in text and "| gpc | 400 |" in text
     tradeoff = pd.read_csv(out / "tradeoff.csv")
     assert not tradeoff.loc[tradeoff["setting"] == "|u|<=3", "feasible"].item()  # shown as infeasible

@@ -44,7 +44,7 @@ def test_resonance_peak_of_a_tustin_second_order_system(zeta):
 
 def test_no_resonance_is_zero_db():
     peak_db, _ = resonance_peak_db(control.tf([0.1], [1.0, -0.9], 0.01))
-    assert peak_db == pytest.approx(0.0, abs=1e-9)
+    assert (peak_db, _) == (0.0, 0.0)
 
 
 def test_dominant_damping_is_the_slowest_pole_zoh_mapped():

@@ -113,11 +113,26 @@ def _claim_load(disturbance) -> Claim:
                  f"RGPC {_mm(d.loc['rgpc', 'peak_error_m'])}")
 
 
-def evaluate_claims(metrics: pd.DataFrame, disturbance: pd.DataFrame) -> list[Claim]:
-    """The paper's claims (DESIGN.md §6) checked against the campaign's tables."""
+def _claim_same_loop(loops: pd.DataFrame) -> Claim:
+    from .loops import BANDWIDTH_TOLERANCE, DAMPING_TOLERANCE, same_loop_verdict
+
+    holds, evidence = same_loop_verdict(loops)
+    return Claim(f"GPC has the bandwidth and damping of CTC (§5.2; r→y on the linear model, bandwidth within "
+                 f"±{BANDWIDTH_TOLERANCE:.0%}, damping ratio within ±{DAMPING_TOLERANCE:g})", holds, evidence)
+
+
+def evaluate_claims(metrics: pd.DataFrame, disturbance: pd.DataFrame,
+                    loops: pd.DataFrame | None = None) -> list[Claim]:
+    """The paper's claims (DESIGN.md §6) checked against the campaign's tables.
+
+    ``loops`` (:func:`orthoglide.analysis.loops.loop_table`) adds the §5.2 claim on bandwidth and damping.
+    """
     rmse = _pivot(metrics, "rmse_m") if len(metrics) else {}
-    return [_claim_growth(rmse), _claim_growth_least(rmse), _claim_better_than_ctc(metrics),
-            _claim_noise(metrics), _claim_keeps_accuracy(metrics), _claim_load(disturbance)]
+    claims = [_claim_growth(rmse), _claim_growth_least(rmse), _claim_better_than_ctc(metrics),
+              _claim_noise(metrics), _claim_keeps_accuracy(metrics), _claim_load(disturbance)]
+    if loops is not None:
+        claims.append(_claim_same_loop(loops))
+    return claims
 
 
 def markdown_table(df: pd.DataFrame, formats: Mapping[str, str] | None = None) -> str:
@@ -137,15 +152,41 @@ def markdown_table(df: pd.DataFrame, formats: Mapping[str, str] | None = None) -
     return "\n".join(lines)
 
 
+def _loop_section(loops) -> list[str]:
+    """The §5.2 Bode comparison, Fig. 9 and the noise sensitivity (delay-0 designs, linear model)."""
+    fig = {k: Path(v).name for k, v in loops.figures.items()}
+    lines = ["## The loops on the linear model (§5.2, Fig. 9)", "",
+             "One decoupled axis after the computed-torque inner loop: the exactly sampled double integrator "
+             "with the delay-0 designs; every response from python-control. Closed-loop reference → position "
+             "(the GPC's reference preview of T_lead samples included), −3 dB bandwidth, peak of |y/r| above "
+             "its DC gain, and the damping ratio and natural pulsation of the slowest closed-loop pole:", "",
+             markdown_table(loops.table, {"bandwidth_rad_s": ".4g", "resonance_peak_dB": ".3g",
+                                          "resonance_rad_s": ".4g", "damping_ratio": ".3g",
+                                          "natural_pulsation_rad_s": ".4g"}), ""]
+    if "bode" in fig:
+        lines += [f"![§5.2: closed-loop r→y Bode diagrams]({fig['bode']})", ""]
+    lines += ["Fig. 9: the Youla program's templates (RGPC's design settings) with the GPC and RGPC responses, "
+              "checked sample by sample (inside: no bound exceeded by more than 1e-6 of it):", ""]
+    lines += [f"- {c.sentence()} (peak {c.peak:.3g}{'' if c.template == 'y/d' else ' m/s²'})" for c in loops.checks]
+    lines += [""]
+    if "templates" in fig:
+        lines += [f"![Fig. 9: time-domain templates]({fig['templates']})", ""]
+    if "noise_sensitivity" in fig:
+        lines += ["Noise sensitivity |u/b(e^{jωTe})| up to Nyquist, with the weighting W of eq. 21 and the "
+                  "weighted complementary sensitivity |P W| that the robustification minimises (eq. 11):", "",
+                  f"![noise sensitivity]({fig['noise_sensitivity']})", ""]
+    return lines
+
+
 def _verdict(holds: bool | None) -> str:
     return {True: "holds", False: "**does not hold**", None: "not measured"}[holds]
 
 
 def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tradeoff: pd.DataFrame,
                  figures: Mapping[str, Path], failures: Mapping[str, str], infeasible: Mapping[str, str],
-                 quick: bool = False, force_excess: pd.DataFrame | None = None) -> Path:
-    """Write ``out/REPORT.md`` and return its path."""
-    claims = evaluate_claims(metrics, disturbance)
+                 quick: bool = False, force_excess: pd.DataFrame | None = None, loops=None) -> Path:
+    """Write ``out/REPORT.md`` and return its path (``loops``: a :class:`~.loops.LoopResults`)."""
+    claims = evaluate_claims(metrics, disturbance, None if loops is None else loops.table)
     fig = {k: Path(v).name for k, v in figures.items()}
     lines = ["# Paper reproduction: CTC, GPC and robustified GPC on the Orthoglide", ""]
     if quick:
@@ -166,6 +207,8 @@ def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tr
         "| claim | verdict | measured |", "|---|---|---|",
         *[f"| {c.text} | {_verdict(c.holds)} | {c.evidence} |" for c in claims], "",
     ]
+    if loops is not None:
+        lines += _loop_section(loops)
     lines += ["## Tracking (Fig. 10-13)", "",
               markdown_table(metrics, {"rmse_m": ".4g", "max_error_m": ".4g", "force_noise_rms_N": ".4g",
                                        "force_peak_N": ".4g", "max_acceleration_mps2": "g"}), ""]
@@ -204,7 +247,7 @@ def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tr
         lines += [f"![RGPC trade-off]({fig['tradeoff']})", ""]
     if failures:
         lines += ["## Failed runs", ""] + [f"- `{k}`: {e.splitlines()[0]}" for k, e in sorted(failures.items())] + [""]
-    lines += ["Files: `metrics.csv`, `disturbance.csv`, `tradeoff.csv`, every run in `runs/` (CSV + JSON "
+    lines += ["Files: `metrics.csv`, `disturbance.csv`, `tradeoff.csv`, `loops.csv`, `templates.csv`, every run in `runs/` (CSV + JSON "
               "side-car), the RGPC trade-off designs in `designs/`.", ""]
     path = out / "REPORT.md"
     atomic_write_text(path, "\n".join(lines))

@@ -10,6 +10,9 @@ Runs (each a :class:`~orthoglide.simulation.scenarios.Scenario` through the FMPy
   noise; the settling time is measured on the noise-free run);
 - trade-off (§6): RGPC designs over a few Youla templates, each on the 5 m/s² triangle (noise on the
   forces, tracking) and on the load step (settling).
+
+Besides the runs, the delay-0 designs are analysed on the linear model (:mod:`..analysis.loops`):
+the §5.2 Bode comparison, the Youla templates of Fig. 9 and the noise sensitivity.
 """
 
 from __future__ import annotations
@@ -278,6 +281,7 @@ def draw_figures(out: Path, runs_dir: Path, ok: set[str], metrics: pd.DataFrame,
 def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir: str = "fmus",
                        quick: bool = False) -> Path:
     """Run the campaign into ``out`` and return the path of ``REPORT.md``."""
+    from ..analysis.loops import write_loop_analysis
     from ..analysis.report import write_report
 
     out = ensure_writable_folder(out)  # an unwritable folder fails here, before any run
@@ -294,6 +298,7 @@ def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir
     for name, table in (("metrics", metrics), ("disturbance", disturbance), ("tradeoff", tradeoff)):
         atomic_write_text(out / f"{name}.csv", table.to_csv(index=False, float_format="%.9g"))
     figures = draw_figures(out, runs_dir, ok, metrics, tradeoff)
+    loops = write_loop_analysis(out)  # §5.2 Bode comparison, Fig. 9, noise sensitivity (linear model)
     infeasible = json.loads((out / "designs" / "infeasible.json").read_text())
     return write_report(out, metrics, disturbance, tradeoff, figures, failures, infeasible, quick=quick,
-                        force_excess=excess)
+                        force_excess=excess, loops=loops)
