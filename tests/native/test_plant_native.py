@@ -184,14 +184,17 @@ def test_non_finite_force_is_refused_like_the_python_twin(fmu_dir, native_fmu_di
 
 # -- both flavours in one process ------------------------------------------------------------------
 
-def _closed_loop(fmu_dir: Path, plant: Path, controller: str = "ctc", **changes):
+def _closed_loop(fmu_dir: Path, plant: Path, controller: str = "ctc", controller_fmu: Path | None = None,
+                 **changes):
     from orthoglide.simulation.runner import run_system
     from orthoglide.simulation.scenarios import Scenario, build_system
 
     scenario = Scenario(controller=controller, trajectory="triangle", max_acceleration=2.0, stop_time=0.15,
                         seed=5, uncertainty=True, load_mass=1.0, load_time=0.1, fmu_dir=str(fmu_dir), **changes)
     spec, stop = build_system(scenario)
-    components = tuple(dataclasses.replace(c, path=str(plant)) if c.name == "plant" else c for c in spec.components)
+    paths = {"plant": plant, "controller": controller_fmu}
+    components = tuple(dataclasses.replace(c, path=str(paths[c.name])) if paths.get(c.name) else c
+                       for c in spec.components)
     result = run_system(dataclasses.replace(spec, components=components), stop, 2.5e-3)
     assert result.ok, result.error
     return result
@@ -205,6 +208,16 @@ def test_native_plant_with_python_controller_equals_the_python_loop(fmu_dir, nat
     q = [python.columns.index(f"plant.q_{i}") for i in (1, 2, 3)]
     assert abs(mixed.data[:, q] - python.data[:, q]).max() <= 1e-9
     assert abs(mixed.data - python.data).max() <= 1e-9 * max(1.0, abs(python.data).max())
+
+
+@pytest.mark.parametrize("controller", ["ctc", "rgpc"])
+def test_python_plant_with_native_controller_equals_the_python_loop(fmu_dir, native_fmu_dir, controller):
+    name = {"ctc": "CtcController", "rgpc": "RgpcController"}[controller]
+    python = _closed_loop(fmu_dir, fmu_dir / "OrthoglidePlant.fmu", controller)
+    mixed = _closed_loop(fmu_dir, fmu_dir / "OrthoglidePlant.fmu", controller, native_fmu_dir / f"{name}.fmu")
+    q = [python.columns.index(f"plant.q_{i}") for i in (1, 2, 3)]
+    assert abs(mixed.data[:, q] - python.data[:, q]).max() <= 1e-9
+    assert abs(mixed.data[:, q] - python.data[:, q]).max() < abs(python.data[:, q] - python.data[0, q]).max()
 
 
 def test_foreign_pd_controller_closes_the_loop_on_the_native_plant(fmu_dir, native_fmu_dir, tmp_path):

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
+from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
 from test_fmi_layer import HOST, compile_host, unzip
 
@@ -61,9 +62,13 @@ def plant(native_fmu_dir, tmp_path_factory):
     return folder, read_model_description(str(folder))
 
 
-def test_dll_exports_exactly_the_fmi2_functions(plant):
-    folder, _ = plant
-    machine, names = pe_exports(folder / "binaries" / "win64" / "OrthoglidePlant.dll")
+@pytest.mark.parametrize("model", [m.model_identifier for m in NATIVE_MODELS])
+def test_dll_exports_exactly_the_fmi2_functions(native_fmu_dir, tmp_path, model):
+    import zipfile
+
+    with zipfile.ZipFile(native_fmu_dir / f"{model}.fmu") as archive:
+        (tmp_path / f"{model}.dll").write_bytes(archive.read(f"binaries/win64/{model}.dll"))
+    machine, names = pe_exports(tmp_path / f"{model}.dll")
     assert machine == 0x8664  # x86-64
     assert names == FMI2_FUNCTIONS
 
