@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model.h"
+#include "repr.h"
 
 /* Shortest "%.{p}e" that reads back to the same double, then laid out as Python does: plain
  * digits with at least one decimal for decimal exponents -4 <= e < 16, else d.ddde+XX. */

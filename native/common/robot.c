@@ -4,7 +4,7 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "model.h" /* model_repr: messages that read like Python's */
+#include "repr.h" /* model_repr: messages that read like Python's */
 
 #define MESSAGE(...)                          \
     do {                                      \
