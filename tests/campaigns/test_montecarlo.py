@@ -142,7 +142,8 @@ def _campaign_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def test_command_line_on_an_existing_scheduler(cluster, fmu_dir, tmp_path, capsys):
+def test_command_line_on_an_existing_scheduler(cluster, fmu_dir, native_fmu_dir, tmp_path, capsys):
+    # the command line runs the native flavour by default (fmus/native)
     args = _campaign_parser().parse_args(
         ["montecarlo", "--samples", "1", "--controllers", "ctc", "--trajectory", "circle",
          "--max-acceleration", "5", "--scheduler", cluster.scheduler_address, "--fmus", str(fmu_dir),
@@ -174,7 +175,7 @@ def test_command_line_rejects_bad_options(argv, message, capsys):
     (["--samples", "1", "--out", "{file}/sub"], "is not a writable folder"),
     (["--samples", "1", "--fmus", "{tmp}/nofmus"], "run `orthoglide build`"),
 ])
-def test_command_line_usage_errors_exit_2(extra, message, fmu_dir, tmp_path, capsys):
+def test_command_line_usage_errors_exit_2(extra, message, fmu_dir, native_fmu_dir, tmp_path, capsys):
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     extra = [e.format(file=blocker, tmp=tmp_path) for e in extra]

@@ -1,5 +1,7 @@
 """The paper campaign end to end (quick variant) and the claim checks of the report."""
 
+import re
+
 import pandas as pd
 import pytest
 
@@ -11,8 +13,8 @@ METRICS_COLUMNS = ["trajectory", "controller", "max_acceleration_mps2", "rmse_m"
 
 
 @pytest.fixture(scope="module")
-def campaign(fmu_dir, tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
+def campaign(fmu_dir, native_fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")  # python flavour, cross-checked against the native one
     report = run_paper_campaign(out, jobs=2, fmu_dir=str(fmu_dir), quick=True)
     return out, report
 
@@ -39,6 +41,17 @@ def test_campaign_writes_tables_figures_and_report(campaign):
     tradeoff = pd.read_csv(out / "tradeoff.csv")
     assert not tradeoff.loc[tradeoff["setting"] == "|u|<=3", "feasible"].item()  # shown as infeasible
     assert (tradeoff.loc[tradeoff["feasible"], "force_noise_rms_N"] > 0).all()
+
+
+def test_report_cross_checks_the_native_flavour(campaign):
+    out, report = campaign
+    text = report.read_text()
+    assert "## Cross-check: python and native FMUs" in text
+    assert len(list((out / "runs_native").glob("*.csv"))) == len(list((out / "runs").glob("*.csv")))
+    # every metric of the native runs equals the pythonfmu one (same equations, same rounding)
+    largest = re.search(r"Largest relative difference over all metrics: ([0-9.e+-]+)\.", text)
+    assert largest and float(largest.group(1)) <= 1e-9
+    assert "| rmse_m (python) | rmse_m (native) |" in text
 
 
 def test_the_paper_ordering_is_reproduced(campaign):

@@ -184,8 +184,11 @@ def _verdict(holds: bool | None) -> str:
 
 def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tradeoff: pd.DataFrame,
                  figures: Mapping[str, Path], failures: Mapping[str, str], infeasible: Mapping[str, str],
-                 quick: bool = False, force_excess: pd.DataFrame | None = None, loops=None) -> Path:
-    """Write ``out/REPORT.md`` and return its path (``loops``: a :class:`~.loops.LoopResults`)."""
+                 quick: bool = False, force_excess: pd.DataFrame | None = None, loops=None,
+                 cross_check: str | None = None) -> Path:
+    """Write ``out/REPORT.md`` and return its path (``loops``: a :class:`~.loops.LoopResults`;
+    ``cross_check``: the Markdown section comparing the two FMU flavours,
+    :func:`orthoglide.analysis.cross_check.cross_check_markdown`)."""
     claims = evaluate_claims(metrics, disturbance, None if loops is None else loops.table)
     fig = {k: Path(v).name for k, v in figures.items()}
     lines = ["# Paper reproduction: CTC, GPC and robustified GPC on the Orthoglide", ""]
@@ -245,6 +248,8 @@ def write_report(out: Path, metrics: pd.DataFrame, disturbance: pd.DataFrame, tr
         lines += [f"- `{label}`: {reason}" for label, reason in infeasible.items()] + [""]
     if "tradeoff" in fig:
         lines += [f"![RGPC trade-off]({fig['tradeoff']})", ""]
+    if cross_check:
+        lines += [cross_check, ""]
     if failures:
         lines += ["## Failed runs", ""] + [f"- `{k}`: {e.splitlines()[0]}" for k, e in sorted(failures.items())] + [""]
     lines += ["Files: `metrics.csv`, `disturbance.csv`, `tradeoff.csv`, `loops.csv`, `templates.csv`, every run in `runs/` (CSV + JSON "

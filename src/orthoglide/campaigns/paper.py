@@ -17,6 +17,7 @@ the §5.2 Bode comparison, the Youla templates of Fig. 9 and the noise sensitivi
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import multiprocessing
@@ -278,27 +279,62 @@ def draw_figures(out: Path, runs_dir: Path, ok: set[str], metrics: pd.DataFrame,
     return figures
 
 
+def _tables(all_jobs: list[RunJob], designs, runs_dir: Path, ok: set[str]) -> dict[str, pd.DataFrame]:
+    return {"metrics": tracking_table(all_jobs, runs_dir, ok), "disturbance": disturbance_table(runs_dir, ok),
+            "tradeoff": tradeoff_table(designs, all_jobs, runs_dir, ok)}
+
+
+def _cross_check(all_jobs: list[RunJob], designs, out: Path, fmu_dir: str, flavour: str, jobs: int,
+                 tables: dict[str, pd.DataFrame]) -> tuple[str, dict[str, str]]:
+    """Run every job again with the other flavour's FMUs into ``runs_<flavour>/``; the REPORT section
+    and the failures (keys prefixed with the flavour)."""
+    from ..analysis.cross_check import cross_check_markdown
+    from ..analysis.report import markdown_table
+    from ..simulation.flavours import flavour_dir, other_flavour
+
+    other = other_flavour(flavour)
+    other_dir = flavour_dir(fmu_dir, other)
+    other_jobs = [dataclasses.replace(job, scenario=job.scenario.replace(fmu_dir=other_dir)) for job in all_jobs]
+    runs_dir = out / f"runs_{other}"
+    print(f"cross-check: {len(other_jobs)} runs with the {other} FMUs ({other_dir}) -> {runs_dir}")
+    status = run_jobs(other_jobs, runs_dir, jobs, progress=progress_callback("cross-check", unit="run", lines=True))
+    ok = {k for k, e in status.items() if e is None}
+    other_tables = _tables(other_jobs, designs, runs_dir, ok)
+    pairs = {name: (tables[name], other_tables[name]) for name in tables}
+    failures = {f"{other}:{k}": e for k, e in status.items() if e is not None}
+    return cross_check_markdown(pairs, (flavour, other), markdown_table), failures
+
+
 def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir: str = "fmus",
-                       quick: bool = False) -> Path:
-    """Run the campaign into ``out`` and return the path of ``REPORT.md``."""
+                       quick: bool = False, flavour: str = "python", cross_check: bool = True) -> Path:
+    """Run the campaign into ``out`` and return the path of ``REPORT.md``.
+
+    ``fmu_dir`` is the build folder (``orthoglide build --out``); ``flavour`` picks the FMUs whose
+    runs make the report (``python``: ``fmu_dir``, ``native``: ``fmu_dir/native``). With
+    ``cross_check`` every run is repeated with the other flavour and REPORT.md compares the metrics.
+    """
     from ..analysis.loops import write_loop_analysis
     from ..analysis.report import write_report
+    from ..simulation.flavours import flavour_dir
 
     out = ensure_writable_folder(out)  # an unwritable folder fails here, before any run
     runs_dir = out / "runs"
-    all_jobs, designs = paper_jobs(fmu_dir, out / "designs", quick=quick)
-    print(f"{len(all_jobs)} runs on {jobs} process(es) -> {runs_dir}")
+    all_jobs, designs = paper_jobs(flavour_dir(fmu_dir, flavour), out / "designs", quick=quick)
+    print(f"{len(all_jobs)} runs ({flavour} FMUs) on {jobs} process(es) -> {runs_dir}")
     status = run_jobs(all_jobs, runs_dir, jobs, progress=progress_callback("campaign", unit="run", lines=True))
     ok = {k for k, e in status.items() if e is None}
     failures = {k: e for k, e in status.items() if e is not None}
-    metrics = tracking_table(all_jobs, runs_dir, ok)
-    disturbance = disturbance_table(runs_dir, ok)
-    tradeoff = tradeoff_table(designs, all_jobs, runs_dir, ok)
+    tables = _tables(all_jobs, designs, runs_dir, ok)
+    metrics, disturbance, tradeoff = tables["metrics"], tables["disturbance"], tables["tradeoff"]
     excess = force_excess_table(all_jobs, runs_dir, ok)
-    for name, table in (("metrics", metrics), ("disturbance", disturbance), ("tradeoff", tradeoff)):
+    for name, table in tables.items():
         atomic_write_text(out / f"{name}.csv", table.to_csv(index=False, float_format="%.9g"))
     figures = draw_figures(out, runs_dir, ok, metrics, tradeoff)
     loops = write_loop_analysis(out)  # §5.2 Bode comparison, Fig. 9, noise sensitivity (linear model)
     infeasible = json.loads((out / "designs" / "infeasible.json").read_text())
+    section = None
+    if cross_check:
+        section, other_failures = _cross_check(all_jobs, designs, out, fmu_dir, flavour, jobs, tables)
+        failures.update(other_failures)
     return write_report(out, metrics, disturbance, tradeoff, figures, failures, infeasible, quick=quick,
-                        force_excess=excess, loops=loops)
+                        force_excess=excess, loops=loops, cross_check=section)

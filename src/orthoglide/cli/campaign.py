@@ -8,10 +8,13 @@ import sys
 from pathlib import Path
 
 from .argtypes import integer, number
+from .scenario_options import add_flavour_option
 
 __all__ = ["add_campaign_parser", "add_montecarlo_arguments", "run_montecarlo_from_args"]
 
 PAPER_DEFAULT_OUT = "results/paper"  # the campaign parser's --out default (the paper campaign's)
+PAPER_FLAVOUR = "python"  # the paper campaign's report runs on the pythonfmu FMUs (native: cross-check)
+MONTECARLO_FLAVOUR = "native"  # Monte Carlo runs the compiled FMUs by default (throughput)
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
@@ -19,7 +22,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         return run_montecarlo_from_args(args)
     from ..campaigns.paper import run_paper_campaign
 
-    report = run_paper_campaign(args.out or "results/paper", jobs=args.jobs, fmu_dir=args.fmus, quick=args.quick)
+    report = run_paper_campaign(args.out or "results/paper", jobs=args.jobs, fmu_dir=args.fmus, quick=args.quick,
+                                flavour=args.flavour or PAPER_FLAVOUR, cross_check=not args.no_cross_check)
     print(f"report: {report}")
     return 0
 
@@ -35,6 +39,9 @@ def add_campaign_parser(sub) -> None:
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
     p.add_argument("--quick", action="store_true", help="paper: a reduced campaign (accelerations 1 and 5 "
                    "only) to check the pipeline")
+    add_flavour_option(p, default=None)
+    p.add_argument("--no-cross-check", action="store_true", help="paper: do not repeat the campaign with the "
+                   "other flavour (by default REPORT.md compares the metrics of both flavours)")
     add_montecarlo_arguments(p)
     p.set_defaults(func=_cmd_campaign)
 
@@ -67,6 +74,7 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
     """Run ``campaign montecarlo`` from parsed arguments; 0 on success, 1 if a task failed, 2 on usage errors."""
     from ..campaigns.montecarlo import ClusterError, MonteCarloConfig, MonteCarloError, run_montecarlo
     from ..campaigns.montecarlo.config import DEFAULT_OUT
+    from ..simulation.flavours import flavour_dir
     from ..simulation.scenarios import CONTROLLER_FMUS
 
     out = getattr(args, "out", None)
@@ -77,7 +85,8 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
             raise MonteCarloError("campaign montecarlo needs --samples N (N >= 1)")
         config = MonteCarloConfig(samples=args.samples, controllers=tuple(args.controllers or CONTROLLER_FMUS),
                                   trajectory=args.trajectory, max_acceleration=args.max_acceleration,
-                                  seed=args.seed, fmu_dir=getattr(args, "fmus", "fmus"))
+                                  seed=args.seed, fmu_dir=flavour_dir(getattr(args, "fmus", "fmus"),
+                                                                      getattr(args, "flavour", None) or MONTECARLO_FLAVOUR))
         if args.scheduler is not None and args.workers is not None:
             print("orthoglide campaign: note: --workers is ignored with --scheduler", file=sys.stderr)
         result = run_montecarlo(config, out, scheduler=args.scheduler, workers=args.workers,

@@ -7,11 +7,12 @@ import argparse
 
 from .argtypes import integer, number
 
-__all__ = ["add_scenario_options", "scenario_from_args"]
+__all__ = ["add_scenario_options", "scenario_from_args", "add_flavour_option"]
 
 
 def scenario_from_args(args: argparse.Namespace):
     """The scenario of parsed options (``--param`` over the scenario file's ``params``)."""
+    from ..simulation.flavours import flavour_dir
     from ..simulation.scenarios import Scenario, parse_param
 
     params = dict(getattr(args, "file_params", None) or {})
@@ -20,7 +21,19 @@ def scenario_from_args(args: argparse.Namespace):
                     max_acceleration=args.max_acceleration, size=args.size,
                     noise_variance=args.noise_variance, seed=args.seed, load_mass=args.load_mass,
                     load_time=args.load_time, uncertainty=not args.no_uncertainty,
-                    stop_time=args.stop_time, exchange=args.exchange, params=params, fmu_dir=args.fmus)
+                    stop_time=args.stop_time, exchange=args.exchange, params=params,
+                    fmu_dir=flavour_dir(args.fmus, args.flavour))
+
+
+def add_flavour_option(p: argparse.ArgumentParser, default: str | None = "python") -> None:
+    """``--flavour python|native``: the pythonfmu FMUs of --fmus or their native twins in --fmus/native."""
+    from ..simulation.flavours import FLAVOURS
+
+    p.add_argument("--flavour", choices=FLAVOURS, default=default,
+                   help="FMU flavour: python (pythonfmu, in --fmus) or native (compiled C99 twins with the "
+                        "same interface, in --fmus/native; no Python needed by the host)"
+                        + (f" (default: {default})" if default else
+                           " (default: python for campaign paper, native for campaign montecarlo)"))
 
 
 def add_scenario_options(p: argparse.ArgumentParser, exchange: bool = True) -> None:
@@ -55,3 +68,4 @@ def add_scenario_options(p: argparse.ArgumentParser, exchange: bool = True) -> N
                    "keys controller, trajectory, max_acceleration, size, noise_variance, seed, load_mass, "
                    "load_time, uncertainty, stop_time, exchange, params; options given here override it")
     p.add_argument("--fmus", default="fmus", help="folder of the built FMUs (default: fmus)")
+    add_flavour_option(p)
