@@ -9,6 +9,7 @@ generated C header ``variables.h`` (:func:`variables_header`) and the native mod
 from __future__ import annotations
 
 import math
+from datetime import datetime, timezone
 import uuid
 import zipfile
 from dataclasses import dataclass
@@ -172,6 +173,7 @@ def native_model_description(interface: Interface, token: str, source_files: lis
     root = ET.fromstring(ET.tostring(interface.root))
     root.set("guid", token)
     root.set("generationTool", generation_tool)
+    root.set("generationDateAndTime", datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
     cs = root.find("CoSimulation")
     cs.set("needsExecutionTool", "false")
     for old in cs.findall("SourceFiles"):

@@ -1,9 +1,11 @@
-"""The shared FMI 2 layer under misuse, built with -fsanitize=address,undefined: NULL arguments,
-unknown value references, calls in the wrong state, bad step sizes and a bad parameter give
-fmi2Error with a logged message, never a crash or a sanitizer report."""
+"""The shared FMI 2 layer under misuse, every native model built with -fsanitize=address,undefined:
+NULL arguments, unknown value references, calls in the wrong state, bad step sizes and a bad
+parameter give fmi2Error with a logged message, never a crash or a sanitizer report; a few steps of
+each sanitized model equal its shipped binary."""
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import zipfile
@@ -12,6 +14,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
+from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
 
 HOST = Path(__file__).with_name("fmu_host.c")
@@ -34,16 +37,22 @@ def compile_host(out: Path, flags=()) -> Path:
     return out
 
 
-@pytest.fixture(scope="module")
-def sanitized(native_fmu_dir, tmp_path_factory):
-    """(host, library, guid, resource URI, model description) of the plant built with sanitizers."""
-    folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path_factory.mktemp("asan") / "fmu")
+MODELS = [m.model_identifier for m in NATIVE_MODELS]
+
+
+@pytest.fixture(scope="module", params=MODELS)
+def sanitized(request, native_fmu_dir, tmp_path_factory):
+    """(host, library, guid, resource URI, model description) of a model built with sanitizers."""
+    model = request.param
+    folder = unzip(native_fmu_dir / f"{model}.fmu", tmp_path_factory.mktemp(f"asan_{model}") / "fmu")
     sources = folder / "sources"
-    library = folder / "OrthoglidePlant_asan.so"
+    library = folder / f"{model}_asan.so"
     subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-fPIC", "-shared",
                     *SANITIZE, "-I.", "-o", str(library), *sorted(p.name for p in sources.glob("*.c")), "-lm"],
                    cwd=sources, check=True, capture_output=True, text=True)
-    host = compile_host(folder / "fmu_host_asan", SANITIZE)
+    host = tmp_path_factory.getbasetemp() / "fmu_host_asan"  # one sanitized host for every model
+    if not host.exists():
+        compile_host(host, SANITIZE)
     md = read_model_description(str(folder))
     return host, library, md.guid, (folder / "resources").as_uri(), md
 
@@ -57,11 +66,22 @@ def _vr(md, name: str) -> int:
     return next(v.valueReference for v in md.modelVariables if v.name == name)
 
 
+def _roles(md):
+    """(fixed Real parameter with a lower bound, a value below it, a settable Real, a Real output)."""
+    reals = [v for v in md.modelVariables if v.type == "Real"]
+    bad = next(v for v in reals if v.causality == "parameter" and v.variability == "fixed" and v.min is not None
+               and float(v.min) > -1e300)
+    settable = next((v for v in reals if v.causality == "input"), bad)
+    output = next(v for v in reals if v.causality == "output")
+    return bad, float(bad.min) - 1.0, settable, output
+
+
 @pytest.fixture(scope="module")
 def misuse(sanitized):
     host, library, guid, uri, md = sanitized
-    result = _run(host, "misuse", library, guid, uri, _vr(md, "platform_mass"), -1.0, _vr(md, "force_1"),
-                  _vr(md, "q_1"))
+    bad, value, settable, output = _roles(md)
+    result = _run(host, "misuse", library, guid, uri, bad.valueReference, value, settable.valueReference,
+                  output.valueReference)
     assert result.returncode == 0, result.stderr
     assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
     statuses, log = {}, []
@@ -71,7 +91,7 @@ def misuse(sanitized):
         else:
             name, value = line.rsplit(" ", 1)
             statuses[name] = value
-    return statuses, log
+    return statuses, log, md
 
 
 REFUSED_INSTANTIATIONS = ("instantiate_null_callbacks", "instantiate_wrong_guid", "instantiate_model_exchange",
@@ -91,7 +111,7 @@ OKS = ("set_real_zero_count_null_arrays", "setup", "enter", "exit", "do_step_goo
 
 
 def test_refused_instantiations_return_null(misuse):
-    statuses, _ = misuse
+    statuses = misuse[0]
     assert {name: statuses[name] for name in REFUSED_INSTANTIATIONS} == {name: "1" for name in REFUSED_INSTANTIATIONS}
     assert statuses["instantiated"] == "1"
 
@@ -107,53 +127,65 @@ def test_correct_calls_still_succeed(misuse, case):
 
 
 def test_the_fmu_remains_usable_after_refused_calls(misuse):
-    statuses, _ = misuse
+    statuses = misuse[0]
     assert statuses["last_successful_time_value"] == "0.0025000000000000001"  # the good step after the bad ones
 
 
-EXPECTED_MESSAGES = (
-    "GUID {nope} does not match this binary's",
-    "this FMU supports co-simulation only",
-    "fmi2Instantiate needs a non-empty instance name",
-    "fmi2DoStep is not allowed in state Instantiated",
-    "fmi2GetReal is not allowed in state Instantiated",
-    "fmi2SetReal called with a NULL value-reference array for 1 variables",
-    "fmi2SetReal called with a NULL value array",
-    "fmi2SetReal: unknown value reference 100000 (this FMU has 0..44)",
-    "fmi2SetReal: q_1 is an output and cannot be set",
-    "fmi2SetInteger: value reference 0 is force_1, a Real variable",
-    "fmi2SetDebugLogging: unknown log category noSuchCategory",
-    "fmi2GetFMUstate is not supported by this FMU",
-    "fmi2SetReal: platform_mass cannot be set in state Step Mode (a fixed parameter is set before initialisation)",
-    "communication step size 0 s must be finite and > 0",
-    "communication step size -0.001 s must be finite and > 0",
-    "communication step size nan s must be finite and > 0",
-    "communication step size inf s must be finite and > 0",
-    "fmi2DoStep at t = 0.5 s, but the previous step ended at t = 0 s",
-    "fmi2EnterInitializationMode is not allowed in state Step Mode",
-    "parameter platform_mass = -1.0 kg is outside the allowed range [0.0, 100.0] kg",
-    "cannot step: parameter platform_mass = -1.0 kg is outside the allowed range [0.0, 100.0] kg",
-)
+def _expected_messages(md) -> list[str]:
+    bad, value, settable, output = _roles(md)
+    unit = f" {bad.unit}" if bad.unit and bad.unit != "1" else ""
+    high = repr(float(bad.max)) if bad.max is not None else "inf"
+    range_message = (f"parameter {bad.name} = {value!r}{unit} is outside the allowed range "
+                     f"[{float(bad.min)!r}, {high}]{unit}")
+    return [
+        "GUID {nope} does not match this binary's",
+        "this FMU supports co-simulation only",
+        "fmi2Instantiate needs a non-empty instance name",
+        "fmi2DoStep is not allowed in state Instantiated",
+        "fmi2GetReal is not allowed in state Instantiated",
+        "fmi2SetReal called with a NULL value-reference array for 1 variables",
+        "fmi2SetReal called with a NULL value array",
+        f"fmi2SetReal: unknown value reference 100000 (this FMU has 0..{len(md.modelVariables) - 1})",
+        f"fmi2SetReal: {output.name} is an output and cannot be set",
+        f"fmi2SetInteger: value reference {settable.valueReference} is {settable.name}, a Real variable",
+        "fmi2SetDebugLogging: unknown log category noSuchCategory",
+        "fmi2GetFMUstate is not supported by this FMU",
+        f"fmi2SetReal: {bad.name} cannot be set in state Step Mode (a fixed parameter is set before initialisation)",
+        "communication step size 0 s must be finite and > 0",
+        "communication step size -0.001 s must be finite and > 0",
+        "communication step size nan s must be finite and > 0",
+        "communication step size inf s must be finite and > 0",
+        "fmi2DoStep at t = 0.5 s, but the previous step ended at t = 0 s",
+        "fmi2EnterInitializationMode is not allowed in state Step Mode",
+        range_message,
+        f"cannot step: {range_message}",
+    ]
 
 
-@pytest.mark.parametrize("text", EXPECTED_MESSAGES)
-def test_each_refusal_is_logged(misuse, text):
-    _, log = misuse
-    assert any(text in line and line.startswith(f"log {ERROR} ") for line in log), "\n".join(log)
+def test_each_refusal_is_logged(misuse):
+    _, log, md = misuse
+    missing = [text for text in _expected_messages(md)
+               if not any(text in line and line.startswith(f"log {ERROR} ") for line in log)]
+    assert missing == [], "\n".join(log)
 
 
-def test_sanitized_plant_steps_like_the_shipped_binary(sanitized, native_fmu_dir, tmp_path):
+def test_sanitized_model_steps_like_the_shipped_binary(sanitized, native_fmu_dir, tmp_path):
     host, library, guid, uri, md = sanitized
-    args = ["40", "2.5e-3", f"p:{_vr(md, 'position_noise_variance')}=1e-8", f"i:{_vr(md, 'force_2')}=100.0",
-            f"i:{_vr(md, 'force_1')}=-15.0", *(f"o:{_vr(md, n)}" for n in ("q_1", "q_2", "q_meas_3", "y"))]
+    model = md.coSimulation.modelIdentifier
+    reals = [v for v in md.modelVariables if v.type == "Real"]
+    inputs = [f"i:{v.valueReference}={float(v.start or 0.0) + (90.0 if v.name == 'force_2' else 1e-4)!r}"
+              for v in reals if v.causality == "input"]
+    outputs = [f"o:{v.valueReference}" for v in reals if v.causality == "output"]
+    args = ["40", "2.5e-3", *inputs, *outputs]
     sanitized_run = _run(host, "run", library, guid, uri, *args)
-    assert sanitized_run.returncode == 0, sanitized_run.stderr
+    assert sanitized_run.returncode == 0, sanitized_run.stdout + sanitized_run.stderr
     assert "Sanitizer" not in sanitized_run.stderr and "runtime error" not in sanitized_run.stderr
     plain_host = compile_host(tmp_path / "fmu_host")
-    folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path / "fmu")
-    shipped = _run(plain_host, "run", folder / "binaries" / "linux64" / "OrthoglidePlant.so", guid,
+    folder = unzip(native_fmu_dir / f"{model}.fmu", tmp_path / "fmu")
+    shipped = _run(plain_host, "run", folder / "binaries" / "linux64" / f"{model}.so", guid,
                    (folder / "resources").as_uri(), *args)
-    assert shipped.returncode == 0, shipped.stderr
+    assert shipped.returncode == 0, shipped.stdout + shipped.stderr
     rows = [list(map(float, line.split())) for line in shipped.stdout.splitlines()]
-    assert len(rows) == 41 and rows[-1][1] > rows[0][1] + 1e-3  # the y carriage rose (m)
+    assert len(rows) == 41 and all(math.isfinite(x) for row in rows for x in row)
+    assert rows[-1] != rows[0]  # the model did something in 40 steps
     assert shipped.stdout == sanitized_run.stdout

@@ -231,3 +231,29 @@ def test_foreign_pd_controller_closes_the_loop_on_the_native_plant(fmu_dir, nati
     assert abs(native.data[:, q] - python.data[:, q]).max() <= 1e-9
     # PD tracking: within a few mm of the reference over the run (the loop is closed and stable)
     assert abs(native.data[:, q] - native.data[:, ref]).max() < 5e-3
+
+
+def test_two_instances_interleaved_and_a_reset_instance_keep_their_own_state(native_fmu_dir):
+    """No state outside the instance: two plants stepped alternately in one process, and one reset
+    and initialised again, give the samples of a fresh single instance."""
+    path = native_fmu_dir / "OrthoglidePlant.fmu"
+    first, second = dict(seed=1, leg_mass_error=0.2), dict(seed=2, initial_x=0.01)
+    alone = {1: run_plant(path, first, _forces, 60), 2: run_plant(path, second, _forces, 60)}
+    rows = {1: [], 2: []}
+    with instance(path, "a") as a, instance(path, "b") as b:
+        a.initialize(first)
+        for k in range(30):  # run `a` half-way, then reset it
+            a.set(dict(zip(("force_1", "force_2", "force_3"), _forces(k))))
+            a.slave.doStep(k * 2.5e-3, 2.5e-3)
+        a.slave.reset()
+        a.initialize(first)
+        b.initialize(second)
+        rows[1].append(a.get(PLANT_OUTPUTS))
+        rows[2].append(b.get(PLANT_OUTPUTS))
+        for k in range(60):
+            for plant, key in ((a, 1), (b, 2)):
+                plant.set(dict(zip(("force_1", "force_2", "force_3"), _forces(k))))
+                plant.slave.doStep(k * 2.5e-3, 2.5e-3)
+                rows[key].append(plant.get(PLANT_OUTPUTS))
+    assert rows == alone
+    assert rows[1] != rows[2]
