@@ -1,6 +1,6 @@
-"""The win64 DLL of a native FMU (cross-compiled with mingw-w64): it exports exactly the FMI 2.0
-functions, and a win64 console host (fmu_host.c) that loads it under wine64 and steps it gives the
-samples of the linux64 binary."""
+"""The binaries of the native FMUs: self-contained (C runtime only); the win64 DLL (cross-compiled
+with mingw-w64) exports exactly the FMI 2.0 functions, and a win64 console host (fmu_host.c) that
+loads it under wine64 and steps it gives the samples of the linux64 binary."""
 
 from __future__ import annotations
 
@@ -30,15 +30,14 @@ FMI2_FUNCTIONS = {
 }
 
 
-def pe_exports(path: Path) -> tuple[int, set[str]]:
-    """(machine, exported names) of a PE DLL, read from its export directory."""
+def _pe(path: Path):
+    """(data, machine, optional-header offset, rva -> file offset) of a PE32+ file."""
     data = path.read_bytes()
     pe = struct.unpack_from("<I", data, 0x3C)[0]
     assert data[pe:pe + 4] == b"PE\0\0", f"{path} is not a PE file"
     machine, sections, _, _, _, optional_size, _ = struct.unpack_from("<HHIIIHH", data, pe + 4)
     optional = pe + 24
     assert struct.unpack_from("<H", data, optional)[0] == 0x20B, "not PE32+ (64-bit)"
-    export_rva = struct.unpack_from("<I", data, optional + 112)[0]
     table = [struct.unpack_from("<8sIIII", data, optional + optional_size + 40 * i) for i in range(sections)]
 
     def offset(rva: int) -> int:
@@ -47,13 +46,48 @@ def pe_exports(path: Path) -> tuple[int, set[str]]:
                 return rva - address + raw
         raise ValueError(f"RVA {rva:#x} in no section")
 
-    directory = offset(export_rva)
-    count, _, names_rva = struct.unpack_from("<III", data, directory + 24)[0], None, struct.unpack_from("<I", data, directory + 32)[0]
+    return data, machine, optional, offset
+
+
+def pe_exports(path: Path) -> tuple[int, set[str]]:
+    """(machine, exported names) of a PE DLL, read from its export directory."""
+    data, machine, optional, offset = _pe(path)
+    directory = offset(struct.unpack_from("<I", data, optional + 112)[0])
+    count = struct.unpack_from("<I", data, directory + 24)[0]  # NumberOfNames
+    names_rva = struct.unpack_from("<I", data, directory + 32)[0]  # AddressOfNames
     names = set()
     for i in range(count):
         name = offset(struct.unpack_from("<I", data, offset(names_rva) + 4 * i)[0])
         names.add(data[name:data.index(b"\0", name)].decode())
     return machine, names
+
+
+def pe_imports(path: Path) -> set[str]:
+    """Names of the DLLs a PE file imports (its import directory)."""
+    data, _, optional, offset = _pe(path)
+    entry, names = offset(struct.unpack_from("<I", data, optional + 120)[0]), set()
+    while True:
+        lookup, _, _, name_rva, thunk = struct.unpack_from("<IIIII", data, entry)
+        if not (lookup or name_rva or thunk):
+            return names
+        name = offset(name_rva)
+        names.add(data[name:data.index(b"\0", name)].decode())
+        entry += 20
+
+
+@pytest.mark.parametrize("model", [m.model_identifier for m in NATIVE_MODELS])
+def test_binaries_need_only_the_c_runtime(native_fmu_dir, tmp_path, model):
+    """Self-contained: the .so needs libc and libm only, the DLL KERNEL32 and msvcrt (no Python)."""
+    import zipfile
+
+    with zipfile.ZipFile(native_fmu_dir / f"{model}.fmu") as archive:
+        (tmp_path / f"{model}.dll").write_bytes(archive.read(f"binaries/win64/{model}.dll"))
+        (tmp_path / f"{model}.so").write_bytes(archive.read(f"binaries/linux64/{model}.so"))
+    assert {n.lower() for n in pe_imports(tmp_path / f"{model}.dll")} <= {"kernel32.dll", "msvcrt.dll"}
+    dynamic = subprocess.run(["readelf", "-d", str(tmp_path / f"{model}.so")], capture_output=True, text=True,
+                             check=True).stdout
+    needed = {line.split("[", 1)[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line}
+    assert needed <= {"libc.so.6", "libm.so.6"}
 
 
 @pytest.fixture(scope="module")
