@@ -30,6 +30,19 @@ FMI2_FUNCTIONS = {
 }
 
 
+def _win64_dll(native_fmu_dir: Path, model: str, folder: Path) -> Path:
+    """The model's DLL copied into ``folder``; skips (saying why) when it was built without mingw-w64."""
+    import zipfile
+
+    with zipfile.ZipFile(native_fmu_dir / f"{model}.fmu") as archive:
+        name = f"binaries/win64/{model}.dll"
+        if name not in archive.namelist():
+            assert shutil.which(MINGW) is None, f"{name} is missing although {MINGW} is installed"
+            pytest.skip(f"{MINGW} missing, so the FMUs carry no win64 DLL: scripts/install-system-deps.sh installs it")
+        (folder / f"{model}.dll").write_bytes(archive.read(name))
+    return folder / f"{model}.dll"
+
+
 def _pe(path: Path):
     """(data, machine, optional-header offset, rva -> file offset) of a PE32+ file."""
     data = path.read_bytes()
@@ -81,13 +94,13 @@ def test_binaries_need_only_the_c_runtime(native_fmu_dir, tmp_path, model):
     import zipfile
 
     with zipfile.ZipFile(native_fmu_dir / f"{model}.fmu") as archive:
-        (tmp_path / f"{model}.dll").write_bytes(archive.read(f"binaries/win64/{model}.dll"))
         (tmp_path / f"{model}.so").write_bytes(archive.read(f"binaries/linux64/{model}.so"))
-    assert {n.lower() for n in pe_imports(tmp_path / f"{model}.dll")} <= {"kernel32.dll", "msvcrt.dll"}
     dynamic = subprocess.run(["readelf", "-d", str(tmp_path / f"{model}.so")], capture_output=True, text=True,
                              check=True).stdout
     needed = {line.split("[", 1)[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line}
     assert needed <= {"libc.so.6", "libm.so.6"}
+    dll = _win64_dll(native_fmu_dir, model, tmp_path)
+    assert {n.lower() for n in pe_imports(dll)} <= {"kernel32.dll", "msvcrt.dll"}
 
 
 @pytest.fixture(scope="module")
@@ -98,11 +111,7 @@ def plant(native_fmu_dir, tmp_path_factory):
 
 @pytest.mark.parametrize("model", [m.model_identifier for m in NATIVE_MODELS])
 def test_dll_exports_exactly_the_fmi2_functions(native_fmu_dir, tmp_path, model):
-    import zipfile
-
-    with zipfile.ZipFile(native_fmu_dir / f"{model}.fmu") as archive:
-        (tmp_path / f"{model}.dll").write_bytes(archive.read(f"binaries/win64/{model}.dll"))
-    machine, names = pe_exports(tmp_path / f"{model}.dll")
+    machine, names = pe_exports(_win64_dll(native_fmu_dir, model, tmp_path))
     assert machine == 0x8664  # x86-64
     assert names == FMI2_FUNCTIONS
 
