@@ -23,6 +23,8 @@ from ctypes import c_double, c_uint, c_void_p, cdll
 from ctypes.util import find_library
 from typing import Callable
 
+from .parameter_types import convert_parameter
+
 __all__ = ["FmuComponent", "FmuError", "STATUS_LABELS"]
 
 STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
@@ -162,26 +164,23 @@ class FmuComponent:
             self.set_value(name, value)
 
     def set_value(self, name: str, value: object) -> None:
+        """Set one start value, converted to the variable's FMI type (:mod:`.parameter_types`)."""
         var = self.variable(name)
         vr = [var.valueReference]
+        value = convert_parameter(f"{self.name}.{name}", value, var.type)
         if var.type == "Real":
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise TypeError(f"{self.name}.{name} is Real: value {value!r} must be a number")
-            self._call(f"fmi2SetReal({name})", self._slave.setReal, vr, [float(value)])
+            self._call(f"fmi2SetReal({name})", self._slave.setReal, vr, [value])
         elif var.type in ("Integer", "Enumeration"):
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise TypeError(f"{self.name}.{name} is Integer: value {value!r} must be an integer")
             self._call(f"fmi2SetInteger({name})", self._slave.setInteger, vr, [value])
         elif var.type == "Boolean":
-            if not isinstance(value, bool):
-                raise TypeError(f"{self.name}.{name} is Boolean: value {value!r} must be true or false")
             self._call(f"fmi2SetBoolean({name})", self._slave.setBoolean, vr, [value])
-        elif var.type == "String":
-            self._call(f"fmi2SetString({name})", self._slave.setString, vr, [str(value)])
         else:
-            raise TypeError(f"{self.name}.{name}: unsupported type {var.type}")
+            self._call(f"fmi2SetString({name})", self._slave.setString, vr, [value])
+
+    def check_parameters(self, values: Mapping[str, object]) -> dict:
+        """``values`` converted to their variables' FMI types, without any FMI call (before instantiation)."""
+        return {name: convert_parameter(f"{self.name}.{name}", value, self.variable(name).type)
+                for name, value in values.items()}
 
     def initialize(self, start_time: float, stop_time: float | None = None) -> None:
         self.time = start_time

@@ -204,6 +204,8 @@ class Master:
         result = None
         try:
             self._check_connections(components)
+            for c in self.spec.components:  # every value typed before any FMU is instantiated
+                components[c.name].check_parameters(c.parameters)
             order = self._order(components)
             ports, columns, units = self._ports(components, order)
             recorder = Recorder(columns, steps + 1)

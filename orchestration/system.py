@@ -31,6 +31,22 @@ class ComponentSpec:
             raise SpecError(f"component name {self.name!r} must be an identifier")
 
 
+def _component(index: int, entry) -> ComponentSpec:
+    """One entry of 'components' in the JSON form, each field checked."""
+    where = f"system description: components[{index}]"
+    if not isinstance(entry, Mapping):
+        raise SpecError(f"{where} must be an object with name, path and parameters, found {entry!r}")
+    for key in ("name", "path"):
+        if key not in entry:
+            raise SpecError(f"{where} lacks {key!r}")
+        if not isinstance(entry[key], str):
+            raise SpecError(f"{where}: {key!r} = {entry[key]!r} must be a string")
+    parameters = entry.get("parameters", {})
+    if not isinstance(parameters, Mapping):
+        raise SpecError(f"{where}: 'parameters' must be an object mapping names to values, found {parameters!r}")
+    return ComponentSpec(entry["name"], entry["path"], dict(parameters))
+
+
 @dataclass(frozen=True)
 class Connection:
     """``src_component.src_variable -> dst_component.dst_variable``."""
@@ -92,14 +108,20 @@ class SystemSpec:
 
     @classmethod
     def from_dict(cls, data: Mapping) -> "SystemSpec":
-        try:
-            components = tuple(ComponentSpec(c["name"], str(c["path"]), dict(c.get("parameters", {})))
-                               for c in data["components"])
-            connections = tuple(Connection.parse(c) for c in data["connections"])
-        except (KeyError, TypeError) as err:
-            raise SpecError(f"system description lacks {err}: expected 'components' (name, path, "
-                            "parameters) and 'connections' ('a.x -> b.y')") from err
-        return cls(components, connections)
+        """Build from the JSON form; a malformed entry is a :class:`SpecError` naming it."""
+        expected = "expected 'components' (name, path, parameters) and 'connections' ('a.x -> b.y')"
+        if not isinstance(data, Mapping):
+            raise SpecError(f"system description must be a JSON object, found {type(data).__name__}; {expected}")
+        for key in ("components", "connections"):
+            if key not in data:
+                raise SpecError(f"system description lacks {key!r}: {expected}")
+            if not isinstance(data[key], list):
+                raise SpecError(f"system description: {key!r} must be a list, found {type(data[key]).__name__}")
+        components = tuple(_component(i, c) for i, c in enumerate(data["components"]))
+        for i, c in enumerate(data["connections"]):
+            if not isinstance(c, str):
+                raise SpecError(f"system description: connections[{i}] = {c!r} must be a string 'a.x -> b.y'")
+        return cls(components, tuple(Connection.parse(c) for c in data["connections"]))
 
     @classmethod
     def load(cls, path: str | Path) -> "SystemSpec":

@@ -30,6 +30,21 @@ def files(fmu_dir, tmp_path_factory):
               "connections": ["plant.qd_meas_1 -> controller.q_meas_1"]}
     (d / "system_units.json").write_text(json.dumps(system))
     (d / "system_broken.json").write_text(json.dumps({"components": []}))
+    plant = {"name": "plant", "path": str(fmu_dir / "OrthoglidePlant.fmu")}
+    trajectory = {"name": "trajectory", "path": str(fmu_dir / "TrajectoryGenerator.fmu")}
+    for name, component in {"seed_text": dict(plant, parameters={"seed": "abc"}),
+                            "seed_big": dict(plant, parameters={"seed": 2 ** 40}),
+                            "gravity_bool": dict(plant, parameters={"gravity": True}),
+                            "shape_number": dict(trajectory, parameters={"shape": 3}),
+                            "missing_fmu": dict(plant, path=str(d / "nowhere.fmu")),
+                            "name_number": dict(plant, name=3),
+                            "parameters_list": dict(plant, parameters=[1])}.items():
+        (d / f"system_{name}.json").write_text(json.dumps({"components": [component], "connections": []}))
+    (d / "system_connection_number.json").write_text(json.dumps({"components": [plant], "connections": [3]}))
+    (d / "system_list.json").write_text(json.dumps([plant]))
+    (d / "scenario_param_text.json").write_text(json.dumps({"params": {"plant.seed": "abc"}}))
+    (d / "scenario_param_list.json").write_text(json.dumps({"params": {"plant.gravity": [9.81]}}))
+    (d / "scenario_param_no_component.json").write_text(json.dumps({"params": {"gravity": 9.81}}))
     assert main(["run", "--stop-time", "0.05", "--fmus", str(fmu_dir), "--out", str(d / "ref.csv")]) == 0
     df = pd.read_csv(d / "ref.csv")
     df.drop(columns=["plant.q_1"]).to_csv(d / "missing_column.csv", index=False)
@@ -95,6 +110,69 @@ CASES = [
     ("output folder not writable (campaign)", ["campaign", "paper", "--out", "{d}/a_file/paper"], 2,
      "is not writable: a file is in the way"),
     ("campaign jobs zero", ["campaign", "paper", "--jobs", "0", "--out", "{d}/c0"], 2, "--jobs = 0 must be an integer >= 1"),
+    ("campaign without built FMUs", ["campaign", "paper", "--quick", "--fmus", "{d}/nofmus", "--out", "{d}/c1"], 2,
+     "OrthoglidePlant.fmu, CtcController.fmu, GpcController.fmu, RgpcController.fmu not found in"),
+    # --param values are converted to the FMI type the FMU declares, before any FMU is instantiated
+    ("--param text for an Integer", RUN + ["--param", "plant.seed=abc"], 2,
+     "parameter plant.seed = 'abc' does not fit its FMI type Integer: expected an integer in "
+     "[-2147483648, 2147483647]"),
+    ("--param fraction for an Integer", RUN + ["--param", "plant.seed=1.5"], 2,
+     "parameter plant.seed = '1.5' does not fit its FMI type Integer"),
+    ("--param beyond the 32-bit Integer", RUN + ["--param", "plant.seed=99999999999"], 2,
+     "parameter plant.seed = '99999999999' does not fit its FMI type Integer"),
+    ("--param Boolean text for a Real", RUN + ["--param", "plant.gravity=true"], 2,
+     "parameter plant.gravity = 'true' does not fit its FMI type Real: expected a number"),
+    ("--param text for a Real", RUN + ["--param", "controller.force_limit=lots"], 2,
+     "parameter controller.force_limit = 'lots' does not fit its FMI type Real"),
+    ("--param mismatch for export-ssp", ["export-ssp", "--out", "{d}/x.ssp", "--fmus", "{fmus}", "--param",
+                                          "plant.seed=abc"], 2,
+     "parameter plant.seed = 'abc' does not fit its FMI type Integer"),
+    ("scenario-file parameter of the wrong type", ["run", "--scenario", "{d}/scenario_param_text.json",
+                                                    "--stop-time", "0.05"], 2,
+     "parameter plant.seed = 'abc' does not fit its FMI type Integer"),
+    ("scenario-file parameter that is a list", ["run", "--scenario", "{d}/scenario_param_list.json",
+                                                 "--stop-time", "0.05"], 2,
+     "parameter plant.gravity = [9.81] does not fit its FMI type Real"),
+    ("scenario-file parameter without its component", ["run", "--scenario", "{d}/scenario_param_no_component.json",
+                                                        "--stop-time", "0.05"], 2,
+     "parameter 'gravity' must read 'COMPONENT.NAME'"),
+    ("system parameter text for an Integer", ["simulate", "{d}/system_seed_text.json", "--stop-time", "0.01",
+                                              "--out", "{d}/o.csv"], 2,
+     "parameter plant.seed = 'abc' does not fit its FMI type Integer"),
+    ("system parameter beyond the 32-bit Integer", ["simulate", "{d}/system_seed_big.json", "--stop-time", "0.01",
+                                                    "--out", "{d}/o.csv"], 2,
+     "parameter plant.seed = 1099511627776 does not fit its FMI type Integer"),
+    ("system parameter Boolean for a Real", ["simulate", "{d}/system_gravity_bool.json", "--stop-time", "0.01",
+                                             "--out", "{d}/o.csv"], 2,
+     "parameter plant.gravity = True does not fit its FMI type Real"),
+    ("system parameter number for a String", ["simulate", "{d}/system_shape_number.json", "--stop-time", "0.01",
+                                              "--out", "{d}/o.csv"], 2,
+     "parameter trajectory.shape = 3 does not fit its FMI type String: expected a string"),
+    # other values that used to end in a traceback or in an unclear message
+    ("system component FMU missing", ["simulate", "{d}/system_missing_fmu.json", "--stop-time", "0.01",
+                                      "--out", "{d}/o.csv"], 2, "plant: load failed: "),
+    ("system component name not a string", ["simulate", "{d}/system_name_number.json", "--stop-time", "0.01",
+                                            "--out", "{d}/o.csv"], 2,
+     "system description: components[0]: 'name' = 3 must be a string"),
+    ("system parameters not an object", ["simulate", "{d}/system_parameters_list.json", "--stop-time", "0.01",
+                                         "--out", "{d}/o.csv"], 2,
+     "components[0]: 'parameters' must be an object mapping names to values"),
+    ("system connection not a string", ["simulate", "{d}/system_connection_number.json", "--stop-time", "0.01",
+                                        "--out", "{d}/o.csv"], 2,
+     "connections[0] = 3 must be a string 'a.x -> b.y'"),
+    ("system description not an object", ["simulate", "{d}/system_list.json", "--stop-time", "0.01",
+                                          "--out", "{d}/o.csv"], 2, "system description must be a JSON object, found list"),
+    ("design sample period beyond float range", ["design", "ctc", "--Te", "1e300"], 2,
+     "--Te = '1e300' must be a finite number >= 1e-05 and <= 1 [s]"),
+    ("design pulsation beyond float range", ["design", "ctc", "--omega-r", "1e300"], 2,
+     "give PID gains beyond the float range"),
+    ("design horizon longer than any preview", ["design", "gpc", "--N2", "100000"], 2,
+     "--N2 = 100000 must be an integer >= 1 and <= 100"),
+    ("design horizons out of order", ["design", "gpc", "--N1", "5", "--N2", "2"], 2, "N2 must be >= N1 = 5, got 2"),
+    ("build of an unknown FMU", ["build", "--only", "Nosuch", "--out", "{d}/b"], 2,
+     "--only: unknown FMU(s) ['Nosuch']; available: OrthoglidePlant"),
+    ("negative tube width for compare", ["compare", "{d}/ref.csv", "{d}/ref.csv", "--tube-dx", "-1"], 2,
+     "--tube-dx = -1 must be an integer >= 0"),
 ]
 
 

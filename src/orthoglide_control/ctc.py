@@ -51,7 +51,13 @@ def ctc_gains(xi: float = 1.0, omega_r: float = 50.0) -> tuple[float, float, flo
     (7500.0, 150.0, 125000.0)
     """
     xi, omega_r = _positive("xi", xi), _positive("omega_r", omega_r)
-    return ((1 + 2 * xi) * omega_r ** 2, (1 + 2 * xi) * omega_r, omega_r ** 3)
+    try:
+        gains = ((1 + 2 * xi) * omega_r ** 2, (1 + 2 * xi) * omega_r, omega_r ** 3)
+    except OverflowError:
+        gains = (math.inf,)
+    if not all(math.isfinite(g) for g in gains):
+        raise ValueError(f"xi = {xi!r}, omega_r = {omega_r!r} rad/s give PID gains beyond the float range")
+    return gains
 
 
 def ctc_rst(xi: float = 1.0, omega_r: float = 50.0, N: float = 30.0, Te: float = 2.5e-3) -> RstController:

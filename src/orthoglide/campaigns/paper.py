@@ -305,6 +305,17 @@ def _cross_check(all_jobs: list[RunJob], designs, out: Path, fmu_dir: str, flavo
     return cross_check_markdown(pairs, (flavour, other), markdown_table), failures
 
 
+def _require_fmus(fmu_dir: str) -> None:
+    """Every FMU the campaign runs must exist: a missing build is a usage error, before any run."""
+    from ..simulation.scenarios import CONTROLLER_FMUS
+
+    names = ("TrajectoryGenerator.fmu", "OrthoglidePlant.fmu", *CONTROLLER_FMUS.values())
+    missing = [n for n in names if not (Path(fmu_dir) / n).is_file()]
+    if missing:
+        raise ValueError(f"{', '.join(missing)} not found in {fmu_dir}: run "
+                         "`orthoglide build` (or `make fmus`) first")
+
+
 def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir: str = "fmus",
                        quick: bool = False, flavour: str = "python", cross_check: bool = True) -> Path:
     """Run the campaign into ``out`` and return the path of ``REPORT.md``.
@@ -318,6 +329,7 @@ def run_paper_campaign(out: str | Path = "results/paper", jobs: int = 2, fmu_dir
     from ..simulation.flavours import flavour_dir
 
     out = ensure_writable_folder(out)  # an unwritable folder fails here, before any run
+    _require_fmus(flavour_dir(fmu_dir, flavour))
     runs_dir = out / "runs"
     all_jobs, designs = paper_jobs(flavour_dir(fmu_dir, flavour), out / "designs", quick=quick)
     print(f"{len(all_jobs)} runs ({flavour} FMUs) on {jobs} process(es) -> {runs_dir}")

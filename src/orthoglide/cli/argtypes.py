@@ -36,14 +36,17 @@ def number(name: str, unit: str = "", low: float | None = None, strict: bool = F
     return parse
 
 
-def integer(name: str, low: int | None = None) -> Callable[[str], int]:
-    """An integer, optionally ``>= low``."""
+def integer(name: str, low: int | None = None, high: int | None = None) -> Callable[[str], int]:
+    """An integer, optionally ``>= low`` and ``<= high``."""
+    bounds = [f"{op} {b}" for op, b in ((">=", low), ("<=", high)) if b is not None]
+    wanted = "an integer" + (" " + " and ".join(bounds) if bounds else "")
+
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} = {text!r} is not an integer") from None
-        if low is not None and value < low:
-            raise argparse.ArgumentTypeError(f"{name} = {value} must be an integer >= {low}")
+        if (low is not None and value < low) or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"{name} = {value} must be {wanted}")
         return value
     return parse

@@ -42,8 +42,12 @@ def _build_native(args: argparse.Namespace) -> int:
 
 
 def _cmd_build(args: argparse.Namespace) -> int:
-    from ..build import build_fmus
+    from ..build import FMU_SOURCES, build_fmus
 
+    known = [s.model_identifier for s in FMU_SOURCES]
+    unknown = sorted(set(args.only or ()) - set(known))
+    if unknown:  # a usage error, before anything is built
+        raise ValueError(f"--only: unknown FMU(s) {unknown}; available: {', '.join(known)}")
     if args.flavour in ("both", "python"):
         manifest = build_fmus(args.out, only=args.only or None)
         print(f"{len(manifest['fmus'])} FMU(s) in {args.out} (source {manifest['source_hash'][:12]})")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from .argtypes import number
+from .argtypes import integer, number
 
 __all__ = ["add_compare_parser"]
 
@@ -35,7 +35,7 @@ def add_compare_parser(sub) -> None:
     p.add_argument("--rtol", type=number("--rtol", "", 0.0), default=1e-6, help="relative tolerance (1e-6)")
     p.add_argument("--atol", type=number("--atol", "", 0.0), default=1e-9,
                    help="absolute tolerance in each column's unit (1e-9)")
-    p.add_argument("--tube-dx", type=int, default=1, help="FMPy tube width in samples (1)")
+    p.add_argument("--tube-dx", type=integer("--tube-dx", 0), default=1, help="FMPy tube width in samples (1)")
     p.add_argument("--tube-dy", type=number("--tube-dy", "", 0.0), default=None,
                    help="FMPy tube height as a fraction of the reference's range (default: rtol)")
     p.set_defaults(func=_cmd_compare)

@@ -47,6 +47,9 @@ def parse_coefficients(text: str) -> tuple:
     return coeffs
 
 
+_MAX_HORIZON = 100  # [samples]: the largest preview_steps the controller FMUs accept
+
+
 def add_design_parser(subparsers) -> argparse.ArgumentParser:
     """Register the ``design`` sub-command on an argparse ``subparsers`` object."""
     p = subparsers.add_parser("design", help="design an RST outer loop (CTC, GPC, RGPC) and check it",
@@ -57,14 +60,19 @@ def add_design_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="write the design as JSON instead of a summary")
     p.add_argument("--out", metavar="FILE", help="write the output to FILE instead of stdout")
     g = p.add_argument_group("tuning (defaults: the paper's)")
-    g.add_argument("--Te", type=number("--Te", low=0.0, strict=True), help=f"sample period [s]; default {_DEF['Te']}")
+    g.add_argument("--Te", type=number("--Te", "s", low=1e-5, high=1.0),  # the controller FMUs' sample_time range
+                   help=f"sample period [s], in [1e-5, 1]; default {_DEF['Te']}")
     g.add_argument("--xi", type=number("--xi", low=0.0, strict=True), help=f"CTC damping ratio ξ [-]; default {_DEF['xi']}")
     g.add_argument("--omega-r", type=number("--omega-r", low=0.0, strict=True), help=f"CTC pulsation ω_r [rad/s]; default {_DEF['omega_r']}")
     g.add_argument("--derivative-filter-n", type=number("--derivative-filter-n", low=0.0, strict=True),
                    help=f"CTC derivative filter constant N [-]; default {_DEF['N']}")
-    g.add_argument("--N1", type=integer("--N1", 1), help="GPC first prediction step [samples]; default 1 (2 with delay 1)")
-    g.add_argument("--N2", type=integer("--N2", 1), help="GPC last prediction step [samples]; default 10 (11 with delay 1)")
-    g.add_argument("--Nu", type=integer("--Nu", 1), help=f"GPC control horizon [samples]; default {_DEF['Nu']}")
+    # N2 is the design's reference anticipation T_lead: at most the controller FMUs' preview_steps (100)
+    g.add_argument("--N1", type=integer("--N1", 1, _MAX_HORIZON),
+                   help=f"GPC first prediction step [samples], <= {_MAX_HORIZON}; default 1 (2 with delay 1)")
+    g.add_argument("--N2", type=integer("--N2", 1, _MAX_HORIZON),
+                   help=f"GPC last prediction step [samples], <= {_MAX_HORIZON}; default 10 (11 with delay 1)")
+    g.add_argument("--Nu", type=integer("--Nu", 1, _MAX_HORIZON),
+                   help=f"GPC control horizon [samples], <= {_MAX_HORIZON}; default {_DEF['Nu']}")
     g.add_argument("--lam", type=number("--lam", low=0.0), help=f"GPC control weighting λ [m²/(m/s²)²]; default {_DEF['lam']}")
     g.add_argument("--deg-N", type=integer("--deg-N", 0), help=f"RGPC degree of the Youla numerator N; default {_DEF['deg_N']}")
     g.add_argument("--deg-D", type=integer("--deg-D", 0), help=f"RGPC degree of the fixed denominator D; default {_DEF['deg_D']}")
@@ -130,9 +138,12 @@ def run_design(args) -> int:
     from orthoglide_control.youla import YoulaDesignError
     try:
         rst = design(args.controller, args.loop_delay_steps, **_overrides(args))
-    except (UnstableDesignError, YoulaDesignError, ValueError) as exc:
+    except (UnstableDesignError, YoulaDesignError) as exc:  # the settings are valid, the design is not
         print(f"design {args.controller}: error: {exc}", file=sys.stderr)
         return 1
+    except ValueError as exc:  # settings that do not fit together (e.g. N2 < N1): a usage error
+        print(f"design {args.controller}: error: {exc}", file=sys.stderr)
+        return 2
     ana = analyse(rst, delay=args.loop_delay_steps)
     if args.json:
         data = rst.to_dict()

@@ -63,7 +63,8 @@ def add_scenario_options(p: argparse.ArgumentParser, exchange: bool = True) -> N
     p.add_argument("--no-uncertainty", action="store_true", help="plant = nominal model (default: the "
                    "paper-style parameter and leg-length errors)")
     p.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
-                   help="start value of any FMU parameter (components: trajectory, controller, plant)")
+                   help="start value of any FMU parameter (components: trajectory, controller, plant), "
+                        "converted to the type the FMU declares (Real, Integer, Boolean true/false, String)")
     p.add_argument("--scenario", metavar="FILE.json", help="scenario file: a JSON object with any of the "
                    "keys controller, trajectory, max_acceleration, size, noise_variance, seed, load_mass, "
                    "load_time, uncertainty, stop_time, exchange, params; options given here override it")

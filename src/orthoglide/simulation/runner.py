@@ -10,7 +10,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
-from orchestration import Master, SimulationResult
+from orchestration import FmuError, Master, SimulationResult
 from orchestration.results import ensure_writable_folder
 
 from .scenarios import SAMPLE_TIME, Scenario, build_system
@@ -69,13 +69,17 @@ def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", o
     Raises
     ------
     RunRejected
-        An FMU refused its parameters at initialisation or the first step (nothing simulated).
+        An FMU could not be loaded, or refused its parameters at initialisation or the first step
+        (nothing simulated).
     RunFailed
         An FMU failed later; the partial result was written.
     """
     if out is not None:
         ensure_writable_folder(Path(out).parent)
-    result = Master(spec, step_size, exchange, reuse_extraction).run(stop, progress=progress)
+    try:
+        result = Master(spec, step_size, exchange, reuse_extraction).run(stop, progress=progress)
+    except FmuError as err:  # an FMU that cannot even be loaded: nothing was simulated, a usage error
+        raise RunRejected(str(err)) from None
     if out is not None:
         meta = {"system": spec.to_dict(), "stop_time_s": stop, **provenance(spec, fmu_dir), **(sidecar or {})}
         result.write(out, meta)

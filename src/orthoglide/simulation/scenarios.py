@@ -19,6 +19,7 @@ from typing import Mapping
 from fmpy import read_model_description
 
 from orchestration import ComponentSpec, Connection, SystemSpec
+from orchestration.parameter_types import convert_parameter
 
 __all__ = ["Scenario", "PAPER_UNCERTAINTY", "CONTROLLER_FMUS", "TRAJECTORIES", "build_system",
            "parse_param", "ScenarioError", "STANDARD_INPUTS", "STANDARD_OUTPUTS"]
@@ -184,24 +185,13 @@ def stop_time(scenario: Scenario) -> float:
     return math.ceil(round(end / SAMPLE_TIME, 6)) * SAMPLE_TIME
 
 
-def parse_param(text: str) -> tuple[str, object]:
-    """``"plant.seed=3"`` -> ``("plant.seed", 3)`` (int, float, true/false or string)."""
+def parse_param(text: str) -> tuple[str, str]:
+    """``"plant.seed=3"`` -> ``("plant.seed", "3")``: the value stays text until it is converted to the
+    FMI type the FMU declares for the parameter (:func:`orchestration.parameter_types.convert_parameter`)."""
     key, sep, raw = text.partition("=")
-    if not sep or key.count(".") < 1 or not key.split(".", 1)[1]:
+    if not sep or key.count(".") < 1 or not key.split(".", 1)[0].strip() or not key.split(".", 1)[1].strip():
         raise ScenarioError(f"--param {text!r} must read COMPONENT.NAME=VALUE")
-    raw = raw.strip()
-    value: object
-    if raw.lower() in ("true", "false"):
-        value = raw.lower() == "true"
-    else:
-        try:
-            value = int(raw)
-        except ValueError:
-            try:
-                value = float(raw)
-            except ValueError:
-                value = raw
-    return key.strip(), value
+    return key.strip(), raw.strip()
 
 
 def _component_parameters(scenario: Scenario, paths: dict[str, Path]) -> dict[str, dict]:
@@ -222,7 +212,9 @@ def _component_parameters(scenario: Scenario, paths: dict[str, Path]) -> dict[st
     # a foreign controller gets only the parameters it declares
     values["controller"] = {k: v for k, v in controller.items() if k in known["controller"]}
     for key, value in scenario.params.items():
-        component, name = key.split(".", 1)
+        component, dot, name = str(key).partition(".")
+        if not dot or not component or not name:
+            raise ScenarioError(f"parameter {key!r} must read 'COMPONENT.NAME' (components: {', '.join(values)})")
         if component not in values:
             raise ScenarioError(f"--param {key}: unknown component {component!r}; known: {', '.join(values)}")
         var = known[component].get(name)
@@ -230,7 +222,7 @@ def _component_parameters(scenario: Scenario, paths: dict[str, Path]) -> dict[st
             names = sorted(v for v, d in known[component].items() if d.causality == "parameter")
             raise ScenarioError(f"--param {key}: {paths[component].name} has no parameter {name!r}; "
                                 f"parameters: {', '.join(names)}")
-        values[component][name] = value
+        values[component][name] = convert_parameter(key, value, var.type)  # before any FMU is instantiated
     return values
 
 
