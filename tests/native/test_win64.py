@@ -103,6 +103,18 @@ def test_binaries_need_only_the_c_runtime(native_fmu_dir, tmp_path, model):
     assert {n.lower() for n in pe_imports(dll)} <= {"kernel32.dll", "msvcrt.dll"}
 
 
+@pytest.mark.parametrize("model", [m.model_identifier for m in NATIVE_MODELS])
+def test_shared_library_exports_exactly_the_fmi2_functions(native_fmu_dir, tmp_path, model):
+    """-fvisibility=hidden: the robot model, the layer's helpers and the model functions stay inside."""
+    import zipfile
+
+    with zipfile.ZipFile(native_fmu_dir / f"{model}.fmu") as archive:
+        (tmp_path / f"{model}.so").write_bytes(archive.read(f"binaries/linux64/{model}.so"))
+    symbols = subprocess.run(["nm", "-D", "--defined-only", str(tmp_path / f"{model}.so")], capture_output=True,
+                             text=True, check=True).stdout
+    assert {line.split()[-1] for line in symbols.splitlines() if line.split()[1] in "TDB"} == FMI2_FUNCTIONS
+
+
 @pytest.fixture(scope="module")
 def plant(native_fmu_dir, tmp_path_factory):
     folder = unzip(native_fmu_dir / "OrthoglidePlant.fmu", tmp_path_factory.mktemp("win64") / "fmu")
