@@ -43,6 +43,69 @@ def test_draws_are_reproducible_within_ranges_and_independent_of_n():
     assert cfg.sample(0) == draw_sample(0, 0)
 
 
+def _wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson's score interval written out (Wilson 1927), to check scipy's against."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return centre - half, centre + half
+
+
+@pytest.mark.parametrize("k, n", [(17, 20), (20, 20), (0, 20), (1, 3), (950, 1000)])
+def test_claim_frequencies_get_a_95_percent_wilson_interval(k, n):
+    low, high = mc_statistics.wilson_interval(k, n)
+    assert (low, high) == pytest.approx(_wilson(k, n), abs=1e-12)
+    assert 0.0 <= low <= k / n <= high <= 1.0 and high - low > 0
+    assert all(math.isnan(v) for v in mc_statistics.wilson_interval(0, 0))
+    # the interval narrows as the samples grow (same frequency)
+    assert mc_statistics.wilson_interval(10 * k, 10 * n)[1] - mc_statistics.wilson_interval(10 * k, 10 * n)[0] \
+        < high - low
+
+
+def test_claim_totals_count_samples_and_carry_the_interval():
+    rows = []
+    for sample, (ctc, gpc) in enumerate([(2.0, 1.0), (2.0, 1.0), (1.0, 2.0), (3.0, 1.0)]):
+        rows += [{"sample": sample, "controller": "ctc", "rmse_m": ctc},
+                 {"sample": sample, "controller": "gpc", "rmse_m": gpc}]
+    rows.append({"sample": 4, "controller": "gpc", "rmse_m": 1.0})  # CTC missing: not checked
+    per_sample, totals = mc_statistics.sample_claims(pd.DataFrame(rows))
+    total = totals.set_index("claim").loc["gpc_better_than_ctc"]
+    assert (total["checked"], total["holds"], total["fraction"]) == (4, 3, 0.75)
+    assert (total["ci95_low"], total["ci95_high"]) == pytest.approx(_wilson(3, 4))
+    assert per_sample["gpc_better_than_ctc"].tolist()[:4] == [True, True, False, True]
+    assert per_sample["gpc_better_than_ctc"].isna().tolist() == [False] * 4 + [True]
+
+
+def test_progress_counts_samples_runs_per_second_and_time_left():
+    from orthoglide.campaigns.montecarlo.progress import CampaignProgress, format_duration
+
+    now = [0.0]
+    progress = CampaignProgress(samples=4, done_samples=1, runs_to_do=3 * 6, enabled=False, clock=lambda: now[0])
+    assert math.isnan(progress.rate) and math.isnan(progress.time_left)
+    progress.expect(1, 2)
+    progress.expect(2, 2)
+    now[0] = 2.0
+    progress.task_done(1, 3, 3)
+    assert progress.done_samples == 1  # sample 1 has one more task
+    progress.task_done(1, 3, 3)
+    assert progress.done_samples == 2 and progress.rate == 3.0  # 6 runs in 2 s
+    assert progress.time_left == pytest.approx((18 - 6) / 3.0)
+    progress.task_done(2, 1, 3)  # failed after one run: two runs fewer to do
+    assert progress.runs_to_do == 16 and progress.time_left == pytest.approx((16 - 7) / 3.5)
+    assert progress.status() == "2/4 samples, 3.5 runs/s, 3s left"
+    assert [format_duration(s) for s in (42, 185, 3725, math.nan)] == ["42s", "3m05s", "1h02m", "?"]
+
+
+def test_range_option_is_checked():
+    from orthoglide.campaigns.montecarlo import parse_range
+
+    assert parse_range("platform_mass_error=-0.3:0.25") == ("platform_mass_error", (-0.3, 0.25))
+    for text, message in (("mass=-1:1", "NAME one of platform_mass_error"), ("platform_mass_error=1:-1", "LOW <= HIGH"),
+                          ("platform_mass_error=a:1", "must be numbers"), ("platform_mass_error", "NAME=LOW:HIGH")):
+        with pytest.raises(MonteCarloError, match=message):
+            parse_range(text)
+
+
 def test_quantiles_keep_unsettled_runs():
     assert mc_statistics._quantile(np.array([1.0, 2.0, 3.0]), 0.5) == 2.0
     assert mc_statistics._quantile(np.array([0.1, math.inf, math.inf]), 0.95) == math.inf
@@ -100,12 +163,19 @@ def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp
     assert len(summary) == 2 * len(METRICS)
     assert (summary["n"] == 2).all()
     assert (summary["p05"] <= summary["median"]).all() and (summary["median"] <= summary["p95"]).all()
-    claims = pd.read_csv(out / "claims.csv")
+    claims = pd.read_csv(out / "claims_per_sample.csv")
     assert list(claims["sample"]) == [0, 2]
     assert claims["rgpc_keeps_accuracy"].notna().all()
     assert claims["gpc_better_than_ctc"].isna().all()  # CTC not run: not measured
+    totals = pd.read_csv(out / "claims.csv").set_index("claim")
+    keeps = totals.loc["rgpc_keeps_accuracy"]
+    assert keeps["checked"] == 2 and keeps["holds"] == claims["rgpc_keeps_accuracy"].sum()
+    assert (keeps["ci95_low"], keeps["ci95_high"]) == pytest.approx(_wilson(keeps["holds"], 2))
+    assert totals.loc["gpc_better_than_ctc", "checked"] == 0
+    assert totals.loc["gpc_better_than_ctc", ["ci95_low", "ci95_high"]].isna().all()
     text = (out / "SUMMARY.md").read_text()
     assert "How often the paper's claims hold" in text and "outside the allowed range" in text
+    assert "Wilson" in text and "| `leg_length_error_1` | length error of leg 1 (x axis) | m | -0.0003 | 0.0003 |" in text
     assert (out / "boxplots.png").stat().st_size > 10_000
 
     # every worker wrote the FMUs once into its own local directory and loaded them from there

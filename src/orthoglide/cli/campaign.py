@@ -4,7 +4,11 @@ handlers; the campaigns themselves are :mod:`orthoglide.campaigns`."""
 from __future__ import annotations
 
 import argparse
+import contextlib
+import shlex
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .argtypes import integer, number
@@ -68,12 +72,59 @@ def add_montecarlo_arguments(parser: argparse.ArgumentParser) -> None:
                        "compute only the others")
     group.add_argument("--workers", type=integer("--workers", 1), default=None,
                        help="LocalCluster worker processes (default: the machine's cores)")
+    group.add_argument("--range", action="append", default=None, metavar="NAME=LOW:HIGH", dest="ranges",
+                       help="uniform range of one drawn plant parameter, replacing its default (repeatable; "
+                       "relative errors [1], leg-length errors [m]); e.g. platform_mass_error=-0.3:0.3")
+    group.add_argument("--cluster-timeout", type=number("--cluster-timeout", "s", 0.0, strict=True), default=60.0,
+                       help="seconds to wait for a first worker, for the workers' environment check, and for "
+                       "a worker when none is left mid-campaign [s] (default: 60)")
+
+
+def _resume_command(args: argparse.Namespace, out: str) -> str:
+    """The command line that resumes this campaign (same settings, same folder)."""
+    words = ["orthoglide", "campaign", "montecarlo", "--samples", str(args.samples), "--out", str(out),
+             "--fmus", str(getattr(args, "fmus", "fmus")), "--seed", str(args.seed),
+             "--trajectory", args.trajectory, "--max-acceleration", f"{args.max_acceleration:g}"]
+    words += ["--flavour", getattr(args, "flavour", None) or MONTECARLO_FLAVOUR]
+    if args.controllers:
+        words += ["--controllers", *args.controllers]
+    for text in args.ranges or ():
+        words += ["--range", text]
+    if args.scheduler:
+        words += ["--scheduler", args.scheduler]
+    return shlex.join(words + ["--resume"])
+
+
+@contextlib.contextmanager
+def _signals_interrupt():
+    """SIGTERM (and SIGINT) raise CampaignInterrupted in the main thread, so that the campaign writes
+    its tables and the client closes before the process ends."""
+    from ..campaigns.montecarlo.config import CampaignInterrupted
+
+    def handler(number, _frame):
+        raise CampaignInterrupted(number, signal.Signals(number).name)
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for number, old in previous.items():
+            signal.signal(number, old)
 
 
 def run_montecarlo_from_args(args: argparse.Namespace) -> int:
-    """Run ``campaign montecarlo`` from parsed arguments; 0 on success, 1 if a task failed, 2 on usage errors."""
+    """Run ``campaign montecarlo`` from parsed arguments.
+
+    Exit codes: 0 every task finished; 1 a task failed, or the cluster failed the campaign (no
+    worker, a bad worker, the scheduler lost: the finished tasks are kept and the message says how
+    to resume); 2 usage errors; 128 + signal number when stopped by SIGINT/SIGTERM (also resumable).
+    """
     from ..campaigns.montecarlo import ClusterError, MonteCarloConfig, MonteCarloError, run_montecarlo
-    from ..campaigns.montecarlo.config import DEFAULT_OUT
+    from ..campaigns.montecarlo.config import DEFAULT_OUT, CampaignInterrupted, parse_range
+    from ..campaigns.montecarlo.draws import PARAMETER_RANGES
     from ..simulation.flavours import flavour_dir
     from ..simulation.scenarios import CONTROLLER_FMUS
 
@@ -83,23 +134,40 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
     try:
         if getattr(args, "samples", None) is None:
             raise MonteCarloError("campaign montecarlo needs --samples N (N >= 1)")
+        ranges = dict(PARAMETER_RANGES)
+        ranges.update(parse_range(text) for text in (getattr(args, "ranges", None) or ()))
         config = MonteCarloConfig(samples=args.samples, controllers=tuple(args.controllers or CONTROLLER_FMUS),
                                   trajectory=args.trajectory, max_acceleration=args.max_acceleration,
                                   seed=args.seed, fmu_dir=flavour_dir(getattr(args, "fmus", "fmus"),
-                                                                      getattr(args, "flavour", None) or MONTECARLO_FLAVOUR))
+                                                                      getattr(args, "flavour", None) or MONTECARLO_FLAVOUR),
+                                  ranges=ranges)
         if args.scheduler is not None and args.workers is not None:
             print("orthoglide campaign: note: --workers is ignored with --scheduler", file=sys.stderr)
-        result = run_montecarlo(config, out, scheduler=args.scheduler, workers=args.workers,
-                                resume=args.resume)
+        with _signals_interrupt():
+            result = run_montecarlo(config, out, scheduler=args.scheduler, workers=args.workers,
+                                    resume=args.resume, cluster_timeout=getattr(args, "cluster_timeout", 60.0))
     except MonteCarloError as err:
         print(f"orthoglide campaign: error: {err}", file=sys.stderr)
         return 2
     except ClusterError as err:
         print(f"orthoglide campaign: error: {err}", file=sys.stderr)
+        _print_kept(out, args)
         return 1
+    except CampaignInterrupted as err:
+        print(f"orthoglide campaign: stopped by {err.name}", file=sys.stderr)
+        _print_kept(out, args)
+        return 128 + err.signal
     done = len(result.samples)
     print(f"{done} finished, {len(result.failures)} failed, {result.skipped} resumed of "
           f"{config.samples * len(config.controllers)} tasks; {result.runs} runs on {result.workers} worker(s) "
           f"in {result.wall_time_s:.1f} s ({result.runs_per_second:.2f} runs/s)")
     print(f"summary: {Path(out) / 'SUMMARY.md'}")
     return 1 if len(result.failures) else 0
+
+
+def _print_kept(out: str, args: argparse.Namespace) -> None:
+    """After an aborted campaign: what is kept on disk and the command that resumes it."""
+    folder = Path(out) / "samples"
+    kept = sum(1 for p in folder.glob("s*_*.csv")) if folder.is_dir() else 0
+    print(f"orthoglide campaign: {kept} finished task(s) kept in {folder}; resume with:\n  "
+          f"{_resume_command(args, out)}", file=sys.stderr)

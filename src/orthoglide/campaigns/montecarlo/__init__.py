@@ -38,8 +38,9 @@ Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings and their c
 :mod:`orthoglide.cli.campaign`.
 """
 
-from .config import (DEFAULT_OUT, METRICS, TRACKING_TRAJECTORIES, ClusterError, MonteCarloConfig, MonteCarloError,
-                     check_scheduler_address)
+from .config import (DEFAULT_OUT, METRICS, TRACKING_TRAJECTORIES, CampaignInterrupted, ClusterError, MonteCarloConfig,
+                     MonteCarloError, SchedulerLost, check_scheduler_address, parse_range)
+from .environment import WorkerEnvironmentError, describe_environment
 from .draws import PARAMETER_RANGES, Sample, draw_sample
 from .execution import MonteCarloOutcome, run_montecarlo
 from .plots import plot_distributions
@@ -54,6 +55,11 @@ __all__ = [
     "MonteCarloConfig",
     "MonteCarloError",
     "ClusterError",
+    "SchedulerLost",
+    "WorkerEnvironmentError",
+    "CampaignInterrupted",
+    "describe_environment",
+    "parse_range",
     "MonteCarloOutcome",
     "Sample",
     "draw_sample",

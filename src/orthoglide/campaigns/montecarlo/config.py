@@ -12,7 +12,7 @@ from typing import Mapping, Sequence
 from .draws import PARAMETER_RANGES, Sample, draw_sample
 
 __all__ = ["METRICS", "TRACKING_TRAJECTORIES", "DEFAULT_OUT", "MonteCarloConfig", "MonteCarloError",
-           "ClusterError", "check_scheduler_address"]
+           "ClusterError", "SchedulerLost", "CampaignInterrupted", "check_scheduler_address", "parse_range"]
 
 
 #: Metrics of one (sample, controller), in the column order of ``samples.csv``.
@@ -28,7 +28,19 @@ class MonteCarloError(ValueError):
 
 
 class ClusterError(RuntimeError):
-    """The Dask cluster could not be started."""
+    """The Dask cluster could not be started, or failed the campaign (no worker, a bad worker)."""
+
+
+class SchedulerLost(ClusterError):
+    """The client lost its scheduler mid-campaign (the finished tasks are on disk)."""
+
+
+class CampaignInterrupted(KeyboardInterrupt):
+    """The campaign was stopped by a signal (SIGINT, SIGTERM); ``signal`` is its number."""
+
+    def __init__(self, signal: int, name: str):
+        super().__init__(name)
+        self.signal, self.name = signal, name
 
 
 @dataclass(frozen=True)
@@ -104,6 +116,9 @@ class MonteCarloConfig:
             raise MonteCarloError(f"load_stop_time = {self.load_stop_time!r} s must be after load_time = "
                                   f"{self.load_time!r} s")
         for name, bounds in self.ranges.items():
+            if name not in PARAMETER_RANGES:
+                raise MonteCarloError(f"range of {name!r}: not a drawn plant parameter; allowed: "
+                                      + ", ".join(PARAMETER_RANGES))
             low, high = bounds
             if not (math.isfinite(low) and math.isfinite(high) and low <= high):
                 raise MonteCarloError(f"range of {name} = {bounds!r} must be finite with low <= high")
@@ -144,3 +159,20 @@ def check_scheduler_address(address: str) -> str:
         raise MonteCarloError(f"--scheduler = {address!r} must read tcp://HOST:PORT (port 1..65535), "
                               "e.g. tcp://127.0.0.1:8786")
     return address.strip()
+
+
+def parse_range(text: str) -> tuple[str, tuple[float, float]]:
+    """``NAME=LOW:HIGH`` -> ``(NAME, (LOW, HIGH))`` for ``--range``, else raise MonteCarloError."""
+    name, sep, bounds = str(text).partition("=")
+    low, sep2, high = bounds.partition(":")
+    name = name.strip()
+    if not (sep and sep2) or name not in PARAMETER_RANGES:
+        raise MonteCarloError(f"--range = {text!r} must read NAME=LOW:HIGH with NAME one of "
+                              + ", ".join(PARAMETER_RANGES))
+    try:
+        values = float(low), float(high)
+    except ValueError:
+        raise MonteCarloError(f"--range = {text!r}: LOW and HIGH must be numbers") from None
+    if not (math.isfinite(values[0]) and math.isfinite(values[1]) and values[0] <= values[1]):
+        raise MonteCarloError(f"--range = {text!r}: LOW and HIGH must be finite with LOW <= HIGH")
+    return name, values

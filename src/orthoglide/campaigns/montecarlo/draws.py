@@ -9,7 +9,7 @@ from typing import Mapping
 
 import numpy as np
 
-__all__ = ["PARAMETER_RANGES", "NOISE_SEED_LIMIT", "Sample", "draw_sample"]
+__all__ = ["PARAMETER_RANGES", "PARAMETER_MEANINGS", "NOISE_SEED_LIMIT", "Sample", "draw_sample"]
 
 
 #: Uniform ranges of the drawn plant parameters: relative errors [1] of the masses (±20 %) and
@@ -24,6 +24,19 @@ PARAMETER_RANGES: Mapping[str, tuple[float, float]] = {
     "leg_length_error_1": (-3e-4, 3e-4),     # [m]
     "leg_length_error_2": (-3e-4, 3e-4),     # [m]
     "leg_length_error_3": (-3e-4, 3e-4),     # [m]
+}
+
+#: What each drawn parameter is, and its unit (``[1]``: relative to the controllers' nominal value).
+PARAMETER_MEANINGS: Mapping[str, tuple[str, str]] = {
+    "platform_mass_error": ("platform + tool mass, relative error", "1"),
+    "carriage_mass_error": ("carriage mass of each axis, relative error", "1"),
+    "rotor_mass_error": ("reflected rotor + screw mass (inertia), relative error", "1"),
+    "leg_mass_error": ("mass of each leg, relative error", "1"),
+    "viscous_friction_error": ("viscous friction of each actuator, relative error", "1"),
+    "coulomb_friction_error": ("Coulomb friction of each actuator, relative error", "1"),
+    "leg_length_error_1": ("length error of leg 1 (x axis)", "m"),
+    "leg_length_error_2": ("length error of leg 2 (y axis)", "m"),
+    "leg_length_error_3": ("length error of leg 3 (z axis)", "m"),
 }
 
 NOISE_SEED_LIMIT = 2**31 - 1  # the plant's seed parameter range [0, 2^31 - 1]

@@ -1,6 +1,13 @@
 """Running a Monte Carlo campaign on Dask: the tasks, the client (a LocalCluster or an existing
-scheduler), the FMU bundle scattered to every worker, the progress bar, and
-:func:`run_montecarlo`, which ties draws, execution, bookkeeping and summary together."""
+scheduler), the workers' environment check, the FMU bundle scattered to every worker, a bounded
+number of tasks in flight with each result written to disk as it arrives, the watchdog that turns
+a lost scheduler or an empty cluster into an error, and :func:`run_montecarlo`, which ties draws,
+execution, bookkeeping and summary together.
+
+A worker that dies mid-task is Dask's business: the scheduler gives the task to another worker
+(up to ``distributed.scheduler.allowed-failures`` times, then the task fails with ``KilledWorker``
+and is recorded as a failure). A task computed twice writes the same file twice: it is recorded
+once."""
 
 from __future__ import annotations
 
@@ -8,19 +15,26 @@ import hashlib
 import math
 import os
 import time
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
-from ...progress import task_bar
-from .config import DEFAULT_OUT, ClusterError, MonteCarloConfig, MonteCarloError, check_scheduler_address
+from .config import DEFAULT_OUT, ClusterError, MonteCarloConfig, MonteCarloError, SchedulerLost, check_scheduler_address
 from .draws import Sample
-from .store import prepare_out, record, task_key
+from .environment import WorkerEnvironmentError, check_workers, describe_environment
+from .progress import CampaignProgress
+from .store import finished_keys, prepare_out, record, task_key
 from .summary import write_tables
 from .worker import run_task
 
 __all__ = ["MonteCarloOutcome", "run_montecarlo"]
+
+_RUNS_PER_TASK = 3  # tracking with noise, without noise, load step
+_IN_FLIGHT_PER_THREAD = 3  # tasks submitted per worker thread: enough to keep it busy, few to hold
+_MIN_IN_FLIGHT = 4
+_POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
 
 
 @dataclass
@@ -29,7 +43,8 @@ class MonteCarloOutcome:
 
     ``executed`` counts the tasks (sample x controller) computed by this call, ``skipped`` those
     found finished in ``samples/`` (``--resume``); ``runs`` the simulations started and
-    ``runs_per_second`` their throughput over the compute phase.
+    ``runs_per_second`` their throughput over the compute phase. ``claims`` holds each claim's
+    frequency with its 95 % Wilson interval (``claims.csv``).
     """
 
     out: Path
@@ -67,8 +82,31 @@ def _task(config: MonteCarloConfig, sample: Sample, controller: str) -> dict:
             "fmu_dir": config.fmu_dir}
 
 
+def _plan(config: MonteCarloConfig, samples_dir: Path, resume: bool):
+    """(tasks to run, lazily; tasks skipped; tasks to run; samples already complete; their order).
+
+    The generator yields ``(task, tasks of its sample to run)``; nothing is materialised."""
+    finished = finished_keys(samples_dir) if resume else set()
+
+    def pending(i: int) -> list[str]:
+        return [c for c in config.controllers if task_key(i, c) not in finished]
+
+    counts = [len(pending(i)) for i in range(config.samples)]  # N small ints
+    to_run = sum(counts)
+    skipped = config.samples * len(config.controllers) - to_run
+    complete = sum(1 for n in counts if n == 0)
+
+    def tasks():
+        for i, n in enumerate(counts):
+            if n:
+                sample = config.sample(i)
+                for c in pending(i):
+                    yield _task(config, sample, c), n
+    return tasks(), skipped, to_run, complete
+
+
 def _open_client(scheduler: str | None, workers: int | None, connect_timeout: float):
-    """(client, cluster or None, number of workers)."""
+    """(client, cluster or None)."""
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -78,10 +116,11 @@ def _open_client(scheduler: str | None, workers: int | None, connect_timeout: fl
         except (OSError, TimeoutError) as err:
             raise MonteCarloError(f"--scheduler = {address!r}: cannot connect within {connect_timeout:g} s "
                                   f"({type(err).__name__}: {err})") from None
-        return client, None, len(client.scheduler_info().get("workers", {}))
+        return client, None
     n = workers or os.cpu_count() or 1
     try:
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               host="127.0.0.1")
     except Exception as err:
         raise ClusterError(f"could not start a LocalCluster of {n} worker process(es): {type(err).__name__}: "
                            f"{err} (a script that starts a campaign needs `if __name__ == \"__main__\":`, "
@@ -91,43 +130,114 @@ def _open_client(scheduler: str | None, workers: int | None, connect_timeout: fl
     except BaseException:
         cluster.close()
         raise
-    return client, cluster, n
+    return client, cluster
 
 
-def _compute(client, config: MonteCarloConfig, tasks: list[dict], samples_dir: Path,
-             progress: bool) -> int:
-    """Run ``tasks`` on ``client``, recording each as it finishes; the number of simulations started."""
-    from distributed import as_completed
+def _threads(client) -> int:
+    """Worker threads on the scheduler now (0 if none, or if the scheduler cannot be asked)."""
+    try:
+        info = client.scheduler_info(n_workers=-1)
+    except Exception:
+        return 0
+    return sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values())
 
+
+class _Watchdog:
+    """Turns a campaign that cannot progress into an error instead of a hang: the scheduler gone
+    (the client lost its connection), or no worker on the scheduler for ``timeout`` seconds."""
+
+    def __init__(self, client, timeout: float):
+        self.client, self.timeout = client, timeout
+        self._idle_since: float | None = None
+
+    def check(self) -> int:
+        """Raise if the campaign cannot go on; else the number of worker threads."""
+        if self.client.status not in ("running", "newly-created"):
+            raise SchedulerLost(f"lost the connection to the scheduler {self.client.scheduler.address} "
+                                f"(client {self.client.status})")
+        threads = _threads(self.client)
+        now = time.perf_counter()
+        if threads:
+            self._idle_since = None
+        elif self._idle_since is None:
+            self._idle_since = now
+        elif now - self._idle_since > self.timeout:
+            raise ClusterError(f"no worker on the scheduler {self.client.scheduler.address} for "
+                               f"{self.timeout:g} s: start workers (`dask worker ADDRESS`) and resume")
+        return threads
+
+
+def _outcome(future, watchdog: _Watchdog) -> dict:
+    """The task's result, or a failure if it could not run (its worker died too often)."""
+    if future.status == "cancelled":  # the client cancels only when it loses the scheduler
+        watchdog.check()
+        raise SchedulerLost("a task was cancelled by the scheduler (did it restart?)")
+    try:
+        return future.result()
+    except ImportError as err:  # run_task could not be unpickled: the worker lacks the package
+        raise WorkerEnvironmentError(f"a worker cannot import the campaign's code ({type(err).__name__}: {err}); "
+                                     "install the client's build of orthoglide-fmi on every worker "
+                                     "(docs/cluster.md)") from None
+    except Exception as err:  # e.g. KilledWorker: its workers died while running it
+        return {"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}
+
+
+def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress, samples_dir: Path,
+             cluster_timeout: float) -> int:
+    """Run ``tasks`` on ``client`` with a bounded number in flight, recording each as it finishes.
+
+    At most ``_IN_FLIGHT_PER_THREAD`` tasks per worker thread (at least ``_MIN_IN_FLIGHT``) are
+    submitted at a time: the client holds only those, the results go to ``samples_dir`` as they
+    arrive. Returns the number of simulations started."""
+    from distributed import wait
+
+    expected = describe_environment()
+    watchdog = _Watchdog(client, cluster_timeout)
     bundle, digest = _bundle(config)
     [bundle_future] = client.scatter([bundle], broadcast=True)
-    futures = {}
-    for priority, task in enumerate(tasks):
-        future = client.submit(run_task, bundle_future, digest, task, pure=False, priority=-priority)
-        futures[future] = task
-    runs = 0
-    bar = task_bar(len(futures), "montecarlo", "task", enabled=progress)
+    in_flight: dict = {}
+    exhausted, runs, order, last_sample = False, 0, 0, None
     try:
-        for future in as_completed(futures):
-            task = futures[future]
+        while True:
+            limit = max(_MIN_IN_FLIGHT, _IN_FLIGHT_PER_THREAD * watchdog.check())
+            while not exhausted and len(in_flight) < limit:
+                item = next(tasks, None)
+                if item is None:
+                    exhausted = True
+                    break
+                task, tasks_of_sample = item
+                if task["sample"] != last_sample:  # a sample's tasks come one after the other
+                    last_sample = task["sample"]
+                    progress.expect(last_sample, tasks_of_sample)
+                future = client.submit(run_task, bundle_future, digest, task, expected, pure=False,
+                                       key=f"montecarlo-{task_key(task['sample'], task['controller'])}-{digest[:8]}"
+                                           f"-{uuid.uuid4().hex[:8]}", priority=-order)
+                order += 1
+                in_flight[future] = task
+            if not in_flight:
+                return runs
             try:
-                outcome = future.result()
-            except Exception as err:  # the worker died or the task could not run there
-                outcome = {"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}
-            runs += int(outcome.get("runs", 0))
-            record(samples_dir, task, outcome)
-            bar.update(1)
-    except BaseException:
-        client.cancel(list(futures))
-        raise
+                done, _ = wait(list(in_flight), timeout=_POLL_S, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            for future in done:
+                task = in_flight.pop(future)
+                outcome = _outcome(future, watchdog)
+                if outcome.get("stage") == "environment":
+                    raise WorkerEnvironmentError(outcome["error"] + "; install the client's build of "
+                                                 "orthoglide-fmi on every worker (docs/cluster.md)")
+                record(samples_dir, task, outcome)
+                runs += int(outcome.get("runs", 0))
+                progress.task_done(task["sample"], int(outcome.get("runs", 0)), _RUNS_PER_TASK)
     finally:
-        bar.close()
-    return runs
+        if in_flight and client.status == "running":
+            client.cancel(list(in_flight))
+        progress.close()
 
 
 def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, scheduler: str | None = None,
                    workers: int | None = None, resume: bool = False, progress: bool = True, client=None,
-                   connect_timeout: float = 10.0) -> MonteCarloOutcome:
+                   connect_timeout: float = 10.0, cluster_timeout: float = 60.0) -> MonteCarloOutcome:
     """Run the campaign ``config`` into ``out`` and write its tables, figure and SUMMARY.md.
 
     Parameters
@@ -145,16 +255,24 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
         Keep the tasks already finished in ``out/samples/`` (the settings must match) and compute
         only the others; without it, previous samples in ``out`` are discarded.
     progress : bool
-        Show a progress bar (on a terminal).
+        Show the progress (samples done, runs per second, time left) on stderr.
     client : distributed.Client, optional
         Use this client (its cluster stays open).
     connect_timeout : float
         Seconds to wait for ``scheduler`` [s].
+    cluster_timeout : float
+        Seconds to wait for a first worker, for the workers' environment check, and mid-campaign
+        for a worker when none is left [s].
 
     Raises
     ------
     MonteCarloError
         For an invalid setting, an unwritable ``out`` or an unreachable scheduler.
+    WorkerEnvironmentError
+        A worker lacks the package or runs another build of it (the message names the worker).
+    SchedulerLost, ClusterError
+        The scheduler went away, or no worker was left; the finished tasks are on disk and in the
+        tables (``--resume`` completes them).
     """
     config.validate()
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -163,32 +281,34 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
         check_scheduler_address(scheduler)
     out = Path(out)
     samples_dir = prepare_out(config, out, resume)
-    tasks, skipped = [], 0
-    for i in range(config.samples):
-        sample = config.sample(i)
-        for c in config.controllers:
-            if resume and (samples_dir / f"{task_key(i, c)}.csv").exists():
-                skipped += 1
-            else:
-                tasks.append(_task(config, sample, c))
+    tasks, skipped, to_run, complete = _plan(config, samples_dir, resume)
     runs, wall, n_workers = 0, 0.0, 0
     try:
-        if tasks:
+        if to_run:
             own = client is None
+            cluster = None
             if own:
-                client, cluster, n_workers = _open_client(scheduler, workers, connect_timeout)
-            else:
-                cluster, n_workers = None, len(client.scheduler_info().get("workers", {}))
+                client, cluster = _open_client(scheduler, workers, connect_timeout)
             try:
+                n_workers = check_workers(client, describe_environment(), cluster_timeout)
+                shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
                 start = time.perf_counter()
-                runs = _compute(client, config, tasks, samples_dir, progress)
+                runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout)
                 wall = time.perf_counter() - start
             finally:
                 if own:
-                    client.close()
-                    if cluster is not None:
-                        cluster.close()
-    finally:  # also on Ctrl-C: the finished tasks are in the tables
-        samples, failures, summary, claims = write_tables(config, out, samples_dir)
-    return MonteCarloOutcome(out, samples, failures, summary, claims, executed=len(tasks), skipped=skipped,
+                    _close(client, cluster)
+    finally:  # also on an error or a signal: the finished tasks are in the tables
+        samples, failures, summary, claims, _ = write_tables(config, out, samples_dir)
+    return MonteCarloOutcome(out, samples, failures, summary, claims, executed=to_run, skipped=skipped,
                              runs=runs, wall_time_s=wall, workers=n_workers)
+
+
+def _close(client, cluster) -> None:
+    """Close the client (quickly if its scheduler is gone) and our LocalCluster."""
+    try:
+        client.close(timeout=5 if client.status == "running" else 1)
+    except Exception:  # a client without scheduler may fail to close cleanly; nothing is left to save
+        pass
+    if cluster is not None:
+        cluster.close()

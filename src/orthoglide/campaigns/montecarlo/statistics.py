@@ -1,5 +1,11 @@
 """The statistics of a Monte Carlo campaign: per controller and metric the median and the 5th and
-95th percentiles, and how often each of the paper's claims holds over the samples."""
+95th percentiles, and how often each of the paper's claims holds over the samples, with a 95 %
+confidence interval on that frequency.
+
+The interval is Wilson's score interval (``scipy.stats.binomtest(k, n).proportion_ci(0.95,
+method="wilson")``, no continuity correction): unlike the normal approximation it stays inside
+[0, 1] and has a non-zero width when a claim holds in every sample (k = n), and it is less
+conservative than Clopper–Pearson's exact interval at the sample sizes of a campaign."""
 
 from __future__ import annotations
 
@@ -11,7 +17,27 @@ import pandas as pd
 
 from .config import METRICS
 
-__all__ = ["summarize", "sample_claims"]
+__all__ = ["CONFIDENCE", "CI_METHOD", "summarize", "sample_claims", "wilson_interval"]
+
+CONFIDENCE = 0.95
+CI_METHOD = "wilson"
+
+
+def wilson_interval(holds: int, checked: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Wilson score interval of a frequency ``holds / checked`` [1]; (nan, nan) when nothing was checked.
+
+    Examples
+    --------
+    >>> low, high = wilson_interval(20, 20)
+    >>> round(low, 4), high
+    (0.8389, 1.0)
+    """
+    if checked <= 0:
+        return math.nan, math.nan
+    from scipy.stats import binomtest
+
+    ci = binomtest(int(holds), int(checked)).proportion_ci(confidence_level=confidence, method=CI_METHOD)
+    return float(ci.low), float(ci.high)
 
 
 def _quantile(values: np.ndarray, q: float) -> float:
@@ -68,7 +94,8 @@ def sample_claims(samples: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     A claim is checked on a sample when every controller it names finished on that sample. The
     growth of the RMSE with the acceleration is not checked (one acceleration per campaign).
     Returns (per-sample table: ``sample`` and one boolean-or-empty column per claim; totals: claim,
-    text, samples checked, samples where it holds, fraction).
+    text, samples checked, samples where it holds, fraction, and the bounds ``ci95_low``,
+    ``ci95_high`` of its 95 % Wilson interval).
     """
     checks = _claim_checks()
     per_sample = []
@@ -83,6 +110,9 @@ def sample_claims(samples: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     for key, text, _, _ in checks:
         column = table[key].dropna() if len(table) else pd.Series(dtype=object)
         holds = int(sum(bool(v) for v in column))
+        low, high = wilson_interval(holds, len(column))
         totals.append({"claim": key, "text": text, "checked": int(len(column)), "holds": holds,
-                       "fraction": holds / len(column) if len(column) else math.nan})
-    return table, pd.DataFrame(totals, columns=["claim", "text", "checked", "holds", "fraction"])
+                       "fraction": holds / len(column) if len(column) else math.nan,
+                       "ci95_low": low, "ci95_high": high})
+    return table, pd.DataFrame(totals, columns=["claim", "text", "checked", "holds", "fraction", "ci95_low",
+                                                "ci95_high"])

@@ -1,10 +1,15 @@
 """The files of a Monte Carlo campaign as it runs, and the resume bookkeeping: ``campaign.json``
 (the settings ``--resume`` checks), one file per finished task in ``samples/`` (``<key>.csv`` or
-``<key>.failed.json``, written atomically) and their merge into the tables."""
+``<key>.failed.json``, written atomically as each task arrives) and their merge into ``samples.csv``
+and ``failures.csv``, streamed file by file in (sample, controller) order: nothing holds all runs.
+A task has one file name, so a task computed twice (its worker died after it finished) is recorded
+once."""
 
 from __future__ import annotations
 
+import csv
 import json
+import os
 from pathlib import Path
 from typing import Mapping
 
@@ -12,7 +17,9 @@ import pandas as pd
 
 from .config import METRICS, MonteCarloConfig, MonteCarloError
 
-__all__ = ["task_key", "prepare_out", "record", "merge"]
+__all__ = ["task_key", "prepare_out", "record", "finished_keys", "merge", "sample_columns", "FAILURE_COLUMNS"]
+
+FAILURE_COLUMNS = ("sample", "controller", "stage", "error")
 
 
 def task_key(index: int, controller: str) -> str:
@@ -73,20 +80,53 @@ def record(samples_dir: Path, task: Mapping, outcome: Mapping) -> None:
         atomic_write_text(failed, json.dumps(record, indent=2, sort_keys=True) + "\n")
 
 
-def merge(config: MonteCarloConfig, samples_dir: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The campaign's finished rows and failures (tasks of this N and these controllers only)."""
-    names = list(config.ranges)
-    rows, failures = [], []
-    for i in range(config.samples):
-        for c in config.controllers:
-            key = task_key(i, c)
-            done, failed = samples_dir / f"{key}.csv", samples_dir / f"{key}.failed.json"
-            if done.exists():
-                rows.append(pd.read_csv(done))
-            elif failed.exists():
-                failures.append(json.loads(failed.read_text()))
-    columns = ["sample", "controller", *names, "noise_seed", *METRICS]
-    samples = pd.concat(rows, ignore_index=True)[columns] if rows else pd.DataFrame(columns=columns)
-    fail_columns = ["sample", "controller", "stage", "error", *names, "noise_seed"]
-    failed = pd.DataFrame([{k: f.get(k) for k in fail_columns} for f in failures], columns=fail_columns)
-    return samples, failed
+def finished_keys(samples_dir: Path) -> set[str]:
+    """The keys of the tasks finished without failure in ``samples_dir``."""
+    if not samples_dir.is_dir():
+        return set()
+    return {entry.name[:-4] for entry in os.scandir(samples_dir)
+            if entry.name.endswith(".csv") and not entry.name.startswith(".")}
+
+
+def sample_columns(config: MonteCarloConfig) -> list[str]:
+    """The columns of ``samples.csv``: sample, controller, the drawn parameters, noise seed, metrics."""
+    return ["sample", "controller", *config.ranges, "noise_seed", *METRICS]
+
+
+def _tmp(path: Path):
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def merge(config: MonteCarloConfig, samples_dir: Path, out: Path) -> tuple[Path, Path, int, int]:
+    """Write ``out/samples.csv`` and ``out/failures.csv`` from the task files of this N and these
+    controllers, one file at a time; return their paths and their numbers of rows."""
+    columns = sample_columns(config)
+    fail_columns = [*FAILURE_COLUMNS, *config.ranges, "noise_seed"]
+    paths = out / "samples.csv", out / "failures.csv"
+    tmps = [_tmp(p) for p in paths]
+    n_rows = n_failed = 0
+    try:
+        with open(tmps[0], "w", newline="") as rows, open(tmps[1], "w", newline="") as fails:
+            row_writer, fail_writer = csv.writer(rows, lineterminator="\n"), csv.writer(fails, lineterminator="\n")
+            row_writer.writerow(columns)
+            fail_writer.writerow(fail_columns)
+            for i in range(config.samples):
+                for c in config.controllers:
+                    key = task_key(i, c)
+                    done, failed = samples_dir / f"{key}.csv", samples_dir / f"{key}.failed.json"
+                    if done.exists():
+                        with open(done, newline="") as handle:
+                            header, values = list(csv.reader(handle))[:2]
+                        entry = dict(zip(header, values))
+                        row_writer.writerow([entry.get(k, "") for k in columns])
+                        n_rows += 1
+                    elif failed.exists():
+                        entry = json.loads(failed.read_text())
+                        fail_writer.writerow(["" if entry.get(k) is None else entry.get(k) for k in fail_columns])
+                        n_failed += 1
+        for tmp, path in zip(tmps, paths):
+            os.replace(tmp, path)
+    finally:
+        for tmp in tmps:
+            tmp.unlink(missing_ok=True)
+    return paths[0], paths[1], n_rows, n_failed

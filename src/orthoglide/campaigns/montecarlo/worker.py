@@ -46,19 +46,37 @@ def _frame(result) -> pd.DataFrame:
     return pd.DataFrame(result.data, columns=result.columns)
 
 
-def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mapping) -> dict:
+def _worker_address() -> str:
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return f"process {os.getpid()}"
+
+
+def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mapping,
+             expected_environment: Mapping[str, str] | None = None) -> dict:
     """Worker: the three simulations of one (sample, controller); never raises.
 
     ``task`` holds ``sample``, ``controller``, ``parameters`` (plant parameter values),
     ``noise_seed`` and the campaign settings of :class:`MonteCarloConfig`. Returns
-    ``{"ok": True, "row": {...}, "runs": 3}`` or ``{"ok": False, "stage": ..., "error": ..., "runs": k}``.
+    ``{"ok": True, "row": {...}, "runs": 3}`` or ``{"ok": False, "stage": ..., "error": ..., "runs": k}``;
+    stage ``environment`` when this worker's packages differ from ``expected_environment`` (the
+    client's :func:`~.environment.describe_environment`): then nothing runs.
     """
     from ...analysis import metrics as M
     from ...simulation.runner import run_scenario
     from ...simulation.scenarios import Scenario, reference_trajectory
+    from .environment import environment_mismatch
 
-    stage, runs = "set-up", 0
+    stage, runs = "environment", 0
     try:
+        differences = environment_mismatch(expected_environment)
+        if differences:
+            return {"ok": False, "stage": stage, "runs": 0,
+                    "error": f"worker {_worker_address()} differs from the client: {differences}"}
+        stage = "set-up"
         fmu_dir = _worker_fmu_dir(bundle, digest) if bundle is not None else task["fmu_dir"]
         params = {f"plant.{name}": value for name, value in task["parameters"].items()}
         tracking = Scenario(controller=task["controller"], trajectory=task["trajectory"],

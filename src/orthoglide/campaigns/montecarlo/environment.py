@@ -1,0 +1,138 @@
+"""What a worker must share with the client, and the check that it does.
+
+A campaign's numbers depend on the code that drives the FMUs and computes the metrics (the
+``orthoglide`` package and the model packages it bundles into the Python FMUs) and on the libraries
+under it. The FMU files themselves travel from the client (:mod:`.worker`), so a worker cannot run
+another copy of them; what it can hold is another build of the *packages*: an older install, a
+source tree on its ``PYTHONPATH``, other library versions. :func:`describe_environment` gives the
+identity of one process (interpreter, library versions, a SHA-256 of every package's ``*.py``
+sources); :func:`check_workers` runs it on every worker, with a timeout, and raises
+:class:`WorkerEnvironmentError` naming each worker and what differs. Every task repeats the check
+on its worker once (:func:`environment_mismatch`), so a worker that joins later is held to it too.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Mapping
+
+from .config import ClusterError
+
+__all__ = ["PACKAGES", "LIBRARIES", "WorkerEnvironmentError", "describe_environment", "environment_mismatch",
+           "describe_differences", "check_workers"]
+
+#: The project's packages whose sources decide the results (the master and metrics, the model,
+#: control and FMU-support packages the Python FMUs bundle).
+PACKAGES = ("orthoglide", "orchestration", "orthoglide_model", "orthoglide_control", "fmu_support")
+#: Distributions whose versions must match between client and workers.
+LIBRARIES = ("orthoglide-fmi", "fmpy", "numpy", "scipy", "pandas")
+
+_OWN: dict[str, str] = {}  # this process' identity, computed once
+
+
+class WorkerEnvironmentError(ClusterError):
+    """A worker cannot run the campaign: the package is missing or differs from the client's."""
+
+
+def _package_hash(name: str) -> str:
+    from importlib.util import find_spec
+
+    from fmu_support.build_info import source_hash
+
+    spec = find_spec(name)
+    if spec is None or not spec.submodule_search_locations:
+        return "not installed"
+    folder = list(spec.submodule_search_locations)[0]
+    return f"{source_hash([folder])[:12]} ({folder})"
+
+
+def describe_environment() -> dict[str, str]:
+    """The identity of this process: Python ``major.minor``, platform, the versions of
+    :data:`LIBRARIES` and, per package of :data:`PACKAGES`, the first 12 hex digits of the SHA-256 of
+    its sources followed by its folder (computed once per process)."""
+    if not _OWN:
+        import platform
+        from importlib.metadata import PackageNotFoundError, version
+
+        env = {"python": "%d.%d" % sys.version_info[:2], "platform": f"{sys.platform}-{platform.machine()}"}
+        for dist in LIBRARIES:
+            try:
+                env[dist] = version(dist)
+            except PackageNotFoundError:
+                env[dist] = "not installed"
+        for name in PACKAGES:
+            env[f"{name} sources"] = _package_hash(name)
+        _OWN.update(env)
+    return dict(_OWN)
+
+
+def describe_differences(expected: Mapping[str, str], actual: Mapping[str, str]) -> str:
+    """``"key: actual (client: expected); ..."`` over the keys that differ ('' if none).
+
+    A package's folder may differ between machines; only its source hash is compared."""
+    def core(value: str | None) -> str | None:
+        return value.split(" (", 1)[0] if isinstance(value, str) else value
+
+    keys = [k for k in expected if core(expected.get(k)) != core(actual.get(k))]
+    return "; ".join(f"{k}: {actual.get(k, 'missing')} (client: {expected[k]})" for k in keys)
+
+
+def environment_mismatch(expected: Mapping[str, str] | None) -> str | None:
+    """On a worker: what differs from the client's ``expected`` identity, or None."""
+    if expected is None:
+        return None
+    differences = describe_differences(expected, describe_environment())
+    return differences or None
+
+
+def _probe() -> dict[str, str]:
+    return describe_environment()
+
+
+def _advice() -> str:
+    return ("install the client's build of orthoglide-fmi on every worker (`pip install -e .` of the "
+            "same commit, same library versions; docs/cluster.md)")
+
+
+def check_workers(client, expected: Mapping[str, str], timeout: float) -> int:
+    """Check every worker of ``client`` against ``expected``; return how many there are.
+
+    Waits up to ``timeout`` [s] for a first worker, then runs :func:`describe_environment` on each
+    (a task pinned to it) and waits up to ``timeout`` [s] for the answers.
+
+    Raises
+    ------
+    WorkerEnvironmentError
+        Naming each worker that lacks the package, differs from ``expected`` or does not answer.
+    ClusterError
+        If no worker joins the scheduler within ``timeout``.
+    """
+    from distributed import wait
+
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        raise ClusterError(f"no worker joined the scheduler within {timeout:g} s: start workers with "
+                           f"`dask worker {client.scheduler.address}` (docs/cluster.md)") from None
+    workers = sorted(client.scheduler_info(n_workers=-1)["workers"])
+    probes = {addr: client.submit(_probe, workers=[addr], allow_other_workers=False, pure=False,
+                                  key=f"orthoglide-env-probe-{addr}") for addr in workers}
+    try:
+        wait(list(probes.values()), timeout=timeout)
+    except TimeoutError:
+        pass
+    problems = []
+    for addr, future in probes.items():
+        if future.status == "finished":
+            differences = describe_differences(expected, future.result())
+            if differences:
+                problems.append(f"worker {addr} differs from the client: {differences}")
+        elif future.status == "error":
+            err = future.exception()
+            problems.append(f"worker {addr} cannot run the campaign's code: {type(err).__name__}: {err}")
+        else:
+            problems.append(f"worker {addr} did not answer within {timeout:g} s (status {future.status})")
+    client.cancel([f for f in probes.values() if not f.done()])
+    if problems:
+        raise WorkerEnvironmentError("; ".join(problems) + "; " + _advice())
+    return len(workers)
