@@ -118,7 +118,8 @@ def test_quantiles_keep_unsettled_runs():
 def cluster():
     from distributed import LocalCluster
 
-    cluster = LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None)
+    cluster = LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
+                           host="127.0.0.1")
     try:
         yield cluster
     finally:

@@ -169,5 +169,7 @@ def _print_kept(out: str, args: argparse.Namespace) -> None:
     """After an aborted campaign: what is kept on disk and the command that resumes it."""
     folder = Path(out) / "samples"
     kept = sum(1 for p in folder.glob("s*_*.csv")) if folder.is_dir() else 0
+    if not kept:
+        return
     print(f"orthoglide campaign: {kept} finished task(s) kept in {folder}; resume with:\n  "
           f"{_resume_command(args, out)}", file=sys.stderr)

@@ -85,10 +85,6 @@ def environment_mismatch(expected: Mapping[str, str] | None) -> str | None:
     return differences or None
 
 
-def _probe() -> dict[str, str]:
-    return describe_environment()
-
-
 def _advice() -> str:
     return ("install the client's build of orthoglide-fmi on every worker (`pip install -e .` of the "
             "same commit, same library versions; docs/cluster.md)")
@@ -109,13 +105,19 @@ def check_workers(client, expected: Mapping[str, str], timeout: float) -> int:
     """
     from distributed import wait
 
+    from . import probe
+
     try:
         client.wait_for_workers(1, timeout=timeout)
     except TimeoutError:
         raise ClusterError(f"no worker joined the scheduler within {timeout:g} s: start workers with "
                            f"`dask worker {client.scheduler.address}` (docs/cluster.md)") from None
-    workers = sorted(client.scheduler_info(n_workers=-1)["workers"])
-    probes = {addr: client.submit(_probe, workers=[addr], allow_other_workers=False, pure=False,
+    info = client.scheduler_info(n_workers=-1)["workers"]
+    workers = sorted(info)
+    label = {addr: f"worker {info[addr].get('name', addr)} ({addr})" if str(info[addr].get("name", addr)) != addr
+             else f"worker {addr}" for addr in workers}
+    function = probe.detached(probe.probe_worker)
+    probes = {addr: client.submit(function, workers=[addr], allow_other_workers=False, pure=False,
                                   key=f"orthoglide-env-probe-{addr}") for addr in workers}
     try:
         wait(list(probes.values()), timeout=timeout)
@@ -123,15 +125,17 @@ def check_workers(client, expected: Mapping[str, str], timeout: float) -> int:
         pass
     problems = []
     for addr, future in probes.items():
-        if future.status == "finished":
+        if future.status == "finished" and "error" in future.result():
+            problems.append(f"{label[addr]} cannot run the campaign's code: {future.result()['error']}")
+        elif future.status == "finished":
             differences = describe_differences(expected, future.result())
             if differences:
-                problems.append(f"worker {addr} differs from the client: {differences}")
+                problems.append(f"{label[addr]} differs from the client: {differences}")
         elif future.status == "error":
             err = future.exception()
-            problems.append(f"worker {addr} cannot run the campaign's code: {type(err).__name__}: {err}")
+            problems.append(f"{label[addr]} cannot run the campaign's code: {type(err).__name__}: {err}")
         else:
-            problems.append(f"worker {addr} did not answer within {timeout:g} s (status {future.status})")
+            problems.append(f"{label[addr]} did not answer within {timeout:g} s (status {future.status})")
     client.cancel([f for f in probes.values() if not f.done()])
     if problems:
         raise WorkerEnvironmentError("; ".join(problems) + "; " + _advice())

@@ -16,6 +16,7 @@ import math
 import os
 import time
 import uuid
+from concurrent.futures import CancelledError
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -220,6 +221,9 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 done, _ = wait(list(in_flight), timeout=_POLL_S, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 continue
+            except CancelledError:  # the client cancels its futures when it loses the scheduler
+                watchdog.check()
+                raise SchedulerLost("the scheduler cancelled the campaign's tasks (did it restart?)") from None
             for future in done:
                 task = in_flight.pop(future)
                 outcome = _outcome(future, watchdog)
@@ -295,6 +299,9 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                 start = time.perf_counter()
                 runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout)
                 wall = time.perf_counter() - start
+            except SchedulerLost:
+                _quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
+                raise
             finally:
                 if own:
                     _close(client, cluster)
@@ -302,6 +309,13 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
         samples, failures, summary, claims, _ = write_tables(config, out, samples_dir)
     return MonteCarloOutcome(out, samples, failures, summary, claims, executed=to_run, skipped=skipped,
                              runs=runs, wall_time_s=wall, workers=n_workers)
+
+
+def _quiet_client_logs() -> None:
+    import logging
+
+    for name in ("distributed.client", "distributed.utils", "distributed.core"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
 def _close(client, cluster) -> None:
