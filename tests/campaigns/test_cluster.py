@@ -1,6 +1,7 @@
-"""The Monte Carlo campaign on a real Dask cluster started as a user starts one (``dask scheduler``,
-``dask worker``, separate processes on 127.0.0.1), run through its command line: a worker killed
-mid-campaign, the client stopped and resumed, workers with a wrong environment, a lost scheduler."""
+"""The Monte Carlo campaign (native FMUs, its default) on a real Dask cluster started as a user
+starts one (``dask scheduler``, ``dask worker``, separate processes on 127.0.0.1), run through its
+command line: a worker killed mid-campaign, the client stopped and resumed, workers with a wrong
+environment, a lost scheduler."""
 
 from __future__ import annotations
 
@@ -51,7 +52,7 @@ def _check_every_sample_once(out: Path, samples: int) -> None:
     assert (rows["rmse_m"] > 0).all()
 
 
-def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_dir, tmp_path):
+def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_dir, native_fmu_dir, tmp_path):
     n = 16
     expected = _expected_failures(n)
     assert 0 < len(expected) < n // 2  # the seed gives some failures, not too many
@@ -134,7 +135,8 @@ def _other_build(folder: Path) -> Path:
     return folder
 
 
-def test_workers_without_the_package_or_with_another_build_are_named(dask_processes, fmu_dir, tmp_path):
+def test_workers_without_the_package_or_with_another_build_are_named(dask_processes, fmu_dir, native_fmu_dir,
+                                                                    tmp_path):
     address, _ = dask_processes.scheduler()
     dask_processes.worker(address, "bare", python=_bare_environment(tmp_path / "bare-env"))
     dask_processes.worker(address, "other-build", env={"PYTHONPATH": str(_other_build(tmp_path / "other"))})
@@ -152,7 +154,7 @@ def test_workers_without_the_package_or_with_another_build_are_named(dask_proces
     assert not _finished(tmp_path / "out")  # nothing ran on them
 
 
-def test_lost_scheduler_exits_1_keeps_finished_samples_and_says_how_to_resume(dask_processes, fmu_dir,
+def test_lost_scheduler_exits_1_keeps_finished_samples_and_says_how_to_resume(dask_processes, fmu_dir, native_fmu_dir,
                                                                               tmp_path):
     address, scheduler = dask_processes.scheduler()
     dask_processes.worker(address, "w1")

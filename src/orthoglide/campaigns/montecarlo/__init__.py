@@ -17,25 +17,33 @@ i-th child of ``SeedSequence(seed)``: its parameters (drawn in the order of
 not on N, so a campaign of 100 samples begins with the 10 of a campaign of 10.
 
 Execution. One Dask task per (sample, controller) runs its three simulations. By default a
-:class:`distributed.LocalCluster` over the machine's cores (processes, one thread each); or an
-existing cluster (``--scheduler tcp://host:port``), whose workers need this package installed.
-The FMU files travel as bytes (scattered once to every worker); each worker process writes them
-to its local directory once and loads its own instances from there. A task never raises: a run
-that fails (an FMU error, a bad parameter) comes back as a failure with the sample's parameters;
-a task lost with its worker is recorded the same way. The client writes each finished task to
-``DIR/samples/<key>.csv`` (or ``<key>.failed.json``) atomically, so an interrupted campaign
-keeps what finished and ``--resume`` skips it.
+:class:`distributed.LocalCluster` over the machine's cores (processes, one thread each, on
+127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose
+workers need this package installed: before the campaign every worker's environment (Python,
+library versions, a hash of the package sources) is compared with the client's, and a worker that
+lacks the package or differs is named in the error. The FMU files travel as bytes (scattered once
+to every worker); each worker process writes them to its local directory once and loads its own
+instances from there. The client keeps a bounded number of tasks in flight (a few per worker
+thread) and writes each finished task to ``DIR/samples/<key>.csv`` (or ``<key>.failed.json``)
+atomically as it arrives: memory does not grow with N, an interrupted campaign (SIGINT, SIGTERM,
+a lost scheduler) keeps what finished, and ``--resume`` skips it. A task never raises: a run that
+fails (an FMU error, a bad parameter) comes back as a failure with the sample's parameters; a task
+whose workers died (``KilledWorker``) is recorded the same way. Progress on stderr: samples done,
+runs per second, estimated time left.
 
 Outputs in DIR: ``samples.csv`` (one row per sample x controller: the drawn parameters and the
 metrics), ``failures.csv``, ``summary.csv`` (per controller and metric: median, 5th and 95th
-percentiles), ``claims.csv`` (each paper claim per sample), ``boxplots.png``, ``SUMMARY.md`` and
+percentiles), ``claims.csv`` (each paper claim's frequency with its 95 % Wilson interval),
+``claims_per_sample.csv``, ``boxplots.png``, ``SUMMARY.md`` (with the sampled ranges) and
 ``campaign.json`` (the settings, checked by ``--resume``).
 
-Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings and their checks),
-:mod:`.worker` (one task on a Dask worker), :mod:`.execution` (the client, :func:`run_montecarlo`),
-:mod:`.store` (the per-task files and ``--resume``), :mod:`.statistics` (percentiles, claims),
-:mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The command line is
-:mod:`orthoglide.cli.campaign`.
+Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings, their checks, the errors),
+:mod:`.environment` (what a worker must share with the client), :mod:`.preflight` (the workers'
+check), :mod:`.worker` (one task on a Dask worker), :mod:`.execution` (the client,
+:func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
+per-task files, their merge and ``--resume``), :mod:`.statistics` (percentiles, claim frequencies
+and intervals), :mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The
+command line is :mod:`orthoglide.cli.campaign`.
 """
 
 from .config import (DEFAULT_OUT, METRICS, TRACKING_TRAJECTORIES, CampaignInterrupted, ClusterError, MonteCarloConfig,

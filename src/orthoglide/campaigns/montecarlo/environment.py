@@ -6,9 +6,9 @@ under it. The FMU files themselves travel from the client (:mod:`.worker`), so a
 another copy of them; what it can hold is another build of the *packages*: an older install, a
 source tree on its ``PYTHONPATH``, other library versions. :func:`describe_environment` gives the
 identity of one process (interpreter, library versions, a SHA-256 of every package's ``*.py``
-sources); :func:`check_workers` runs it on every worker, with a timeout, and raises
-:class:`WorkerEnvironmentError` naming each worker and what differs. Every task repeats the check
-on its worker once (:func:`environment_mismatch`), so a worker that joins later is held to it too.
+sources); :func:`~.preflight.check_workers` runs it on every worker before a campaign, and every
+task repeats the check on its worker once (:func:`environment_mismatch`), so a worker that joins
+later is held to it too.
 """
 
 from __future__ import annotations
@@ -19,13 +19,16 @@ from typing import Mapping
 from .config import ClusterError
 
 __all__ = ["PACKAGES", "LIBRARIES", "WorkerEnvironmentError", "describe_environment", "environment_mismatch",
-           "describe_differences", "check_workers"]
+           "describe_differences", "ADVICE"]
 
 #: The project's packages whose sources decide the results (the master and metrics, the model,
 #: control and FMU-support packages the Python FMUs bundle).
 PACKAGES = ("orthoglide", "orchestration", "orthoglide_model", "orthoglide_control", "fmu_support")
 #: Distributions whose versions must match between client and workers.
 LIBRARIES = ("orthoglide-fmi", "fmpy", "numpy", "scipy", "pandas")
+
+ADVICE = ("install the client's build of orthoglide-fmi on every worker (`pip install -e .` of the same commit, "
+          "same library versions; docs/cluster.md)")
 
 _OWN: dict[str, str] = {}  # this process' identity, computed once
 
@@ -83,60 +86,3 @@ def environment_mismatch(expected: Mapping[str, str] | None) -> str | None:
         return None
     differences = describe_differences(expected, describe_environment())
     return differences or None
-
-
-def _advice() -> str:
-    return ("install the client's build of orthoglide-fmi on every worker (`pip install -e .` of the "
-            "same commit, same library versions; docs/cluster.md)")
-
-
-def check_workers(client, expected: Mapping[str, str], timeout: float) -> int:
-    """Check every worker of ``client`` against ``expected``; return how many there are.
-
-    Waits up to ``timeout`` [s] for a first worker, then runs :func:`describe_environment` on each
-    (a task pinned to it) and waits up to ``timeout`` [s] for the answers.
-
-    Raises
-    ------
-    WorkerEnvironmentError
-        Naming each worker that lacks the package, differs from ``expected`` or does not answer.
-    ClusterError
-        If no worker joins the scheduler within ``timeout``.
-    """
-    from distributed import wait
-
-    from . import probe
-
-    try:
-        client.wait_for_workers(1, timeout=timeout)
-    except TimeoutError:
-        raise ClusterError(f"no worker joined the scheduler within {timeout:g} s: start workers with "
-                           f"`dask worker {client.scheduler.address}` (docs/cluster.md)") from None
-    info = client.scheduler_info(n_workers=-1)["workers"]
-    workers = sorted(info)
-    label = {addr: f"worker {info[addr].get('name', addr)} ({addr})" if str(info[addr].get("name", addr)) != addr
-             else f"worker {addr}" for addr in workers}
-    function = probe.detached(probe.probe_worker)
-    probes = {addr: client.submit(function, workers=[addr], allow_other_workers=False, pure=False,
-                                  key=f"orthoglide-env-probe-{addr}") for addr in workers}
-    try:
-        wait(list(probes.values()), timeout=timeout)
-    except TimeoutError:
-        pass
-    problems = []
-    for addr, future in probes.items():
-        if future.status == "finished" and "error" in future.result():
-            problems.append(f"{label[addr]} cannot run the campaign's code: {future.result()['error']}")
-        elif future.status == "finished":
-            differences = describe_differences(expected, future.result())
-            if differences:
-                problems.append(f"{label[addr]} differs from the client: {differences}")
-        elif future.status == "error":
-            err = future.exception()
-            problems.append(f"{label[addr]} cannot run the campaign's code: {type(err).__name__}: {err}")
-        else:
-            problems.append(f"{label[addr]} did not answer within {timeout:g} s (status {future.status})")
-    client.cancel([f for f in probes.values() if not f.done()])
-    if problems:
-        raise WorkerEnvironmentError("; ".join(problems) + "; " + _advice())
-    return len(workers)

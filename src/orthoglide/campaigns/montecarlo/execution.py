@@ -24,7 +24,8 @@ import pandas as pd
 
 from .config import DEFAULT_OUT, ClusterError, MonteCarloConfig, MonteCarloError, SchedulerLost, check_scheduler_address
 from .draws import Sample
-from .environment import WorkerEnvironmentError, check_workers, describe_environment
+from .environment import ADVICE, WorkerEnvironmentError, describe_environment
+from .preflight import check_workers
 from .progress import CampaignProgress
 from .store import finished_keys, prepare_out, record, task_key
 from .summary import write_tables
@@ -177,8 +178,7 @@ def _outcome(future, watchdog: _Watchdog) -> dict:
         return future.result()
     except ImportError as err:  # run_task could not be unpickled: the worker lacks the package
         raise WorkerEnvironmentError(f"a worker cannot import the campaign's code ({type(err).__name__}: {err}); "
-                                     "install the client's build of orthoglide-fmi on every worker "
-                                     "(docs/cluster.md)") from None
+                                     + ADVICE) from None
     except Exception as err:  # e.g. KilledWorker: its workers died while running it
         return {"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}
 
@@ -228,8 +228,7 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 task = in_flight.pop(future)
                 outcome = _outcome(future, watchdog)
                 if outcome.get("stage") == "environment":
-                    raise WorkerEnvironmentError(outcome["error"] + "; install the client's build of "
-                                                 "orthoglide-fmi on every worker (docs/cluster.md)")
+                    raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
                 record(samples_dir, task, outcome)
                 runs += int(outcome.get("runs", 0))
                 progress.task_done(task["sample"], int(outcome.get("runs", 0)), _RUNS_PER_TASK)
