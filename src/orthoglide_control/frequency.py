@@ -184,6 +184,9 @@ class LoopFigures:
         ζ of the dominant (slowest) closed-loop pole [-].
     natural_pulsation_rad_s : float
         ω_n of that pole [rad/s].
+    complementary_bandwidth_rad_s : float
+        −3 dB bandwidth of the feedback loop alone, the complementary sensitivity
+        ``z^-(1+delay) B R / P_c`` (= −y/b) [rad/s]; equal to the r→y one when T = R (CTC).
     """
 
     controller: str
@@ -192,6 +195,7 @@ class LoopFigures:
     resonance_rad_s: float
     damping_ratio: float
     natural_pulsation_rad_s: float
+    complementary_bandwidth_rad_s: float
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
@@ -206,5 +210,7 @@ def loop_figures(rst: RstController, delay: int = 0) -> LoopFigures:
     H = reference_transfer(rst, delay)
     peak_db, w_peak = resonance_peak_db(H)
     zeta, wn, _ = dominant_damping(closed_loop(rst, "y/d", delay))
+    complementary = -1.0 * closed_loop(rst, "y/b", delay)
     return LoopFigures(controller=rst.name, bandwidth_rad_s=bandwidth(H), resonance_peak_db=peak_db,
-                       resonance_rad_s=w_peak, damping_ratio=zeta, natural_pulsation_rad_s=wn)
+                       resonance_rad_s=w_peak, damping_ratio=zeta, natural_pulsation_rad_s=wn,
+                       complementary_bandwidth_rad_s=bandwidth(complementary))

@@ -99,3 +99,11 @@ def test_robustification_lowers_the_weighted_complementary_peak(default_designs)
             for c in ("gpc", "rgpc")}
     assert peak["rgpc"] < peak["gpc"]
     assert peak["rgpc"] == pytest.approx(default_designs[("rgpc", 0)].design["gamma"], rel=1e-3)
+
+
+def test_with_t_equal_to_r_the_reference_sees_the_feedback_loop(default_designs):
+    # CTC's RST form has T = R and no preview: y/r is the complementary sensitivity itself.
+    ctc = loop_figures(default_designs[("ctc", 0)])
+    assert ctc.complementary_bandwidth_rad_s == pytest.approx(ctc.bandwidth_rad_s, rel=1e-12)
+    gpc = loop_figures(default_designs[("gpc", 0)])
+    assert gpc.complementary_bandwidth_rad_s > 2 * gpc.bandwidth_rad_s  # GPC's T filters the reference

@@ -48,15 +48,20 @@ def loop_designs(loop_delay_steps: int = 0) -> dict:
 
 def loop_table(designs: Mapping) -> pd.DataFrame:
     """Per controller: −3 dB bandwidth [rad/s], resonance peak [dB] and its pulsation [rad/s], damping
-    ratio [-] and natural pulsation [rad/s] of the dominant closed-loop pole, of r→y."""
+    ratio [-] and natural pulsation [rad/s] of the dominant closed-loop pole, of r→y; then the feedback
+    loop alone: the complementary sensitivity's −3 dB bandwidth [rad/s] and the open loop's gain margin
+    [dB] and phase margin [deg] (the "open controlled loop" features of §5.2)."""
+    from orthoglide_control.analysis import margins
     from orthoglide_control.frequency import loop_figures
 
     rows = []
     for name, rst in designs.items():
-        f = loop_figures(rst)
+        f, m = loop_figures(rst), margins(rst)
         rows.append({"controller": name, "bandwidth_rad_s": f.bandwidth_rad_s,
                      "resonance_peak_dB": f.resonance_peak_db, "resonance_rad_s": f.resonance_rad_s,
-                     "damping_ratio": f.damping_ratio, "natural_pulsation_rad_s": f.natural_pulsation_rad_s})
+                     "damping_ratio": f.damping_ratio, "natural_pulsation_rad_s": f.natural_pulsation_rad_s,
+                     "feedback_bandwidth_rad_s": f.complementary_bandwidth_rad_s,
+                     "gain_margin_dB": m["gain_margin_db"], "phase_margin_deg": m["phase_margin_deg"]})
     return pd.DataFrame(rows)
 
 
@@ -213,4 +218,8 @@ def same_loop_verdict(table: pd.DataFrame) -> tuple[bool | None, str]:
                 f"tolerance ±{BANDWIDTH_TOLERANCE:.0%}); dominant-pole damping: CTC {z_c:.3g}, GPC {z_g:.3g} "
                 f"(tolerance ±{DAMPING_TOLERANCE:g}); resonance peak CTC {t.loc['ctc', 'resonance_peak_dB']:.3g} dB, "
                 f"GPC {t.loc['gpc', 'resonance_peak_dB']:.3g} dB")
+    if "feedback_bandwidth_rad_s" in t.columns:
+        evidence += (f"; the feedback loops differ too: complementary-sensitivity bandwidth CTC "
+                     f"{t.loc['ctc', 'feedback_bandwidth_rad_s']:.4g} rad/s, GPC {t.loc['gpc', 'feedback_bandwidth_rad_s']:.4g} "
+                     f"rad/s, phase margin CTC {t.loc['ctc', 'phase_margin_deg']:.3g}°, GPC {t.loc['gpc', 'phase_margin_deg']:.3g}°")
     return bool(bw_ok and z_ok), evidence

@@ -159,10 +159,15 @@ def _loop_section(loops) -> list[str]:
              "One decoupled axis after the computed-torque inner loop: the exactly sampled double integrator "
              "with the delay-0 designs; every response from python-control. Closed-loop reference → position "
              "(the GPC's reference preview of T_lead samples included), −3 dB bandwidth, peak of |y/r| above "
-             "its DC gain, and the damping ratio and natural pulsation of the slowest closed-loop pole:", "",
+             "its DC gain, and the damping ratio and natural pulsation of the slowest closed-loop pole; then "
+             "the feedback loop alone: the −3 dB bandwidth of the complementary sensitivity and the open "
+             "loop's margins. The CTC's RST form has T = R (eq. 5): its PID acts on the error, so the "
+             "reference sees the PID's zeros (hence CTC's peak above 0 dB and the wide r→y band); GPC's T "
+             "filters the reference, so its r→y is much narrower than its feedback loop.", "",
              markdown_table(loops.table, {"bandwidth_rad_s": ".4g", "resonance_peak_dB": ".3g",
                                           "resonance_rad_s": ".4g", "damping_ratio": ".3g",
-                                          "natural_pulsation_rad_s": ".4g"}), ""]
+                                          "natural_pulsation_rad_s": ".4g", "feedback_bandwidth_rad_s": ".4g",
+                                          "gain_margin_dB": ".3g", "phase_margin_deg": ".3g"}), ""]
     if "bode" in fig:
         lines += [f"![§5.2: closed-loop r→y Bode diagrams]({fig['bode']})", ""]
     lines += ["Fig. 9: the Youla program's templates (RGPC's design settings) with the GPC and RGPC responses, "
