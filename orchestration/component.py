@@ -1,6 +1,10 @@
 """One co-simulation FMU instance behind a small typed API: variables by name, parameters with
 type checks, every FMI status worse than OK turned into one exception naming the component, the
 call and the simulation time, and the FMU's log kept for the message.
+
+FMI 2.0 FMUs run through FMPy's ``FMU2Slave``, FMI 3.0 FMUs through ``FMU3Slave`` (chosen from the
+modelDescription's fmiVersion). The API is the same for both: a Real of FMI 2 and a Float64 of
+FMI 3 are both "real" here (:data:`REAL_TYPES`), an Integer and an Int32 both "integer".
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from typing import Iterable, Mapping, Sequence
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
@@ -19,15 +24,29 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
-from ctypes import c_double, c_uint, c_void_p, cdll
+from ctypes import byref, c_double, c_uint, c_void_p, cdll
 from ctypes.util import find_library
 from typing import Callable
 
 from .parameter_types import convert_parameter
 
-__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS"]
+__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
 
 STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+REAL_TYPES = ("Real", "Float64")  # FMI 2, FMI 3
+INTEGER_TYPES = ("Integer", "Enumeration", "Int32")
+
+# the FMI function behind each operation of this module, per FMI major version
+_CALLS = {
+    2: {"instantiate": "fmi2Instantiate", "get_real": "fmi2GetReal", "set_real": "fmi2SetReal",
+        "set_integer": "fmi2SetInteger", "set_boolean": "fmi2SetBoolean", "set_string": "fmi2SetString",
+        "enter_init": "fmi2EnterInitializationMode", "exit_init": "fmi2ExitInitializationMode",
+        "do_step": "fmi2DoStep", "reset": "fmi2Reset"},
+    3: {"instantiate": "fmi3InstantiateCoSimulation", "get_real": "fmi3GetFloat64", "set_real": "fmi3SetFloat64",
+        "set_integer": "fmi3SetInt32", "set_boolean": "fmi3SetBoolean", "set_string": "fmi3SetString",
+        "enter_init": "fmi3EnterInitializationMode", "exit_init": "fmi3ExitInitializationMode",
+        "do_step": "fmi3DoStep", "reset": "fmi3Reset"},
+}
 
 _libc = cdll.LoadLibrary(find_library("c"))
 _libc.calloc.restype = c_void_p
@@ -70,7 +89,7 @@ def _extract(path: Path, reuse: bool) -> str:
 
 
 class FmuComponent:
-    """An FMI 2.0 co-simulation FMU instantiated under ``name``.
+    """An FMI 2.0 or FMI 3.0 co-simulation FMU instantiated under ``name``.
 
     Parameters
     ----------
@@ -98,9 +117,15 @@ class FmuComponent:
         self.log: list[str] = []
         self.time: float | None = None
         self._reuse = reuse_extraction
+        version = str(self.model_description.fmiVersion)
+        if not version.startswith(("2.", "3.")):
+            raise FmuError(name, "load", None, f"{self.path} is an FMI {version} FMU; FMI 2.0 and 3.0 are supported")
+        self.fmi_major = int(version[0])
+        self._calls = _CALLS[self.fmi_major]
         self._unzip_dir = _extract(self.path, reuse_extraction)
-        self._slave = FMU2Slave(
-            guid=self.model_description.guid,
+        slave = FMU2Slave if self.fmi_major == 2 else FMU3Slave
+        self._slave = slave(
+            guid=self.model_description.guid,  # FMPy's name for FMI 3's instantiationToken too
             unzipDirectory=self._unzip_dir,
             modelIdentifier=self.model_description.coSimulation.modelIdentifier,
             instanceName=name,
@@ -135,10 +160,16 @@ class FmuComponent:
         return deps
 
     # -- lifecycle -----------------------------------------------------------------------------
+    def _log(self, status, message) -> None:
+        label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else str(status)
+        self.log.append(f"[{label}] {message.decode('utf-8', 'replace') if message else ''}")
+
     def _make_callbacks(self):
+        if self.fmi_major == 3:  # FMI 3 logger: (environment, status, category, message)
+            return lambda env, status, category, message: self._log(status, message)
+
         def logger(env, instance, status, category, message):
-            label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else str(status)
-            self.log.append(f"[{label}] {message.decode('utf-8', 'replace') if message else ''}")
+            self._log(status, message)
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(logger)
@@ -155,7 +186,12 @@ class FmuComponent:
             raise FmuError(self.name, call, self.time, repr(err), self.log) from err
 
     def instantiate(self, logging_on: bool = True) -> None:
-        self._call("fmi2Instantiate", self._slave.instantiate, False, self._callbacks, logging_on)
+        if self.fmi_major == 3:
+            # (visible, loggingOn, eventModeUsed, earlyReturnAllowed, logMessage)
+            self._call(self._calls["instantiate"], self._slave.instantiate, False, logging_on, False, False,
+                       self._callbacks)
+        else:
+            self._call("fmi2Instantiate", self._slave.instantiate, False, self._callbacks, logging_on)
         self._instantiated = True
 
     def set_parameters(self, values: Mapping[str, object]) -> None:
@@ -168,14 +204,18 @@ class FmuComponent:
         var = self.variable(name)
         vr = [var.valueReference]
         value = convert_parameter(f"{self.name}.{name}", value, var.type)
-        if var.type == "Real":
-            self._call(f"fmi2SetReal({name})", self._slave.setReal, vr, [value])
-        elif var.type in ("Integer", "Enumeration"):
-            self._call(f"fmi2SetInteger({name})", self._slave.setInteger, vr, [value])
+        fmi3 = self.fmi_major == 3
+        calls = self._calls
+        if var.type in REAL_TYPES:
+            setter = self._slave.setFloat64 if fmi3 else self._slave.setReal
+            self._call(f"{calls['set_real']}({name})", setter, vr, [value])
+        elif var.type in INTEGER_TYPES:
+            setter = self._slave.setInt32 if fmi3 else self._slave.setInteger
+            self._call(f"{calls['set_integer']}({name})", setter, vr, [value])
         elif var.type == "Boolean":
-            self._call(f"fmi2SetBoolean({name})", self._slave.setBoolean, vr, [value])
+            self._call(f"{calls['set_boolean']}({name})", self._slave.setBoolean, vr, [value])
         else:
-            self._call(f"fmi2SetString({name})", self._slave.setString, vr, [value])
+            self._call(f"{calls['set_string']}({name})", self._slave.setString, vr, [value])
 
     def check_parameters(self, values: Mapping[str, object]) -> dict:
         """``values`` converted to their variables' FMI types, without any FMI call (before instantiation)."""
@@ -184,26 +224,32 @@ class FmuComponent:
 
     def initialize(self, start_time: float, stop_time: float | None = None) -> None:
         self.time = start_time
-        self._call("fmi2SetupExperiment", self._slave.setupExperiment, None, start_time, stop_time)
-        self._call("fmi2EnterInitializationMode", self._slave.enterInitializationMode)
+        if self.fmi_major == 3:  # FMI 3: the experiment is passed on entering Initialization Mode
+            self._call("fmi3EnterInitializationMode", self._slave.enterInitializationMode, None, start_time,
+                       stop_time)
+        else:
+            self._call("fmi2SetupExperiment", self._slave.setupExperiment, None, start_time, stop_time)
+            self._call("fmi2EnterInitializationMode", self._slave.enterInitializationMode)
         logged = len(self.log)
-        self._call("fmi2ExitInitializationMode", self._slave.exitInitializationMode)
+        self._call(self._calls["exit_init"], self._slave.exitInitializationMode)
         self._initialized = True
         errors = [m for m in self.log[logged:] if m.startswith(("[ERROR]", "[FATAL]"))]
         if errors:
             # an FMU may report a bad parameter only through its logger (see fmu_support.slave)
-            raise FmuError(self.name, "fmi2ExitInitializationMode", start_time,
+            raise FmuError(self.name, self._calls["exit_init"], start_time,
                            "the FMU logged errors during initialisation", self.log)
 
     def get_real(self, vrs: Sequence[int]) -> list[float]:
-        return self._call("fmi2GetReal", self._slave.getReal, vrs)
+        getter = self._slave.getFloat64 if self.fmi_major == 3 else self._slave.getReal
+        return self._call(self._calls["get_real"], getter, vrs)
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
-        self._call("fmi2SetReal", self._slave.setReal, vrs, values)
+        setter = self._slave.setFloat64 if self.fmi_major == 3 else self._slave.setReal
+        self._call(self._calls["set_real"], setter, vrs, values)
 
     def do_step(self, time: float, step_size: float) -> None:
         self.time = time
-        self._call("fmi2DoStep", self._slave.doStep, time, step_size)
+        self._call(self._calls["do_step"], self._slave.doStep, time, step_size)
 
     # -- hot path: preallocated buffers and the raw FMI functions (after instantiate) -------------
     def _raw(self, name: str):
@@ -216,44 +262,62 @@ class FmuComponent:
         raise FmuError(self.name, call, self.time, f"{call} returned {label}", self.log)
 
     def real_reader(self, vrs: Sequence[int]) -> Callable[[], list[float]]:
-        """A function returning the Real values of ``vrs`` (one fmi2GetReal call, reused buffers)."""
-        function, component = self._raw("fmi2GetReal")
+        """A function returning the real values of ``vrs`` (one fmi2GetReal / fmi3GetFloat64 call,
+        reused buffers)."""
+        call = self._calls["get_real"]
+        function, component = self._raw(call)
         n = len(vrs)
         refs, values = (c_uint * n)(*vrs), (c_double * n)()
+        counts = (n, n) if self.fmi_major == 3 else (n,)  # FMI 3 passes nValueReferences and nValues
 
         def read() -> list[float]:
-            status = function(component, refs, n, values)
+            status = function(component, refs, counts[0], values, *counts[1:])
             if status > 1:
-                self._status("fmi2GetReal", status)
+                self._status(call, status)
             return values[:]
         return read
 
     def real_writer(self, vrs: Sequence[int]) -> Callable[[Sequence[float]], None]:
-        """A function setting the Real values of ``vrs`` (one fmi2SetReal call, reused buffers)."""
-        function, component = self._raw("fmi2SetReal")
+        """A function setting the real values of ``vrs`` (one fmi2SetReal / fmi3SetFloat64 call,
+        reused buffers)."""
+        call = self._calls["set_real"]
+        function, component = self._raw(call)
         n = len(vrs)
         refs, values = (c_uint * n)(*vrs), (c_double * n)()
+        counts = (n, n) if self.fmi_major == 3 else (n,)
 
         def write(new: Sequence[float]) -> None:
             values[:] = new
-            status = function(component, refs, n, values)
+            status = function(component, refs, counts[0], values, *counts[1:])
             if status > 1:
-                self._status("fmi2SetReal", status)
+                self._status(call, status)
         return write
 
     def stepper(self) -> Callable[[float, float], None]:
-        """A function doing one fmi2DoStep(t, h) (time kept for error messages)."""
-        function, component = self._raw("fmi2DoStep")
+        """A function doing one fmi2DoStep / fmi3DoStep(t, h) (time kept for error messages)."""
+        call = self._calls["do_step"]
+        function, component = self._raw(call)
+        if self.fmi_major == 2:
+            def step(time: float, step_size: float) -> None:
+                self.time = time
+                status = function(component, time, step_size, 1)
+                if status > 1:
+                    self._status(call, status)
+            return step
+        event, terminate, early, last = fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()
+        outputs = (byref(event), byref(terminate), byref(early), byref(last))
 
-        def step(time: float, step_size: float) -> None:
+        def step3(time: float, step_size: float) -> None:
             self.time = time
-            status = function(component, time, step_size, 1)
+            status = function(component, time, step_size, True, *outputs)
             if status > 1:
-                self._status("fmi2DoStep", status)
-        return step
+                self._status(call, status)
+            if terminate.value:  # the FMU asks to end the simulation (FMI 3.0 fmi3DoStep)
+                raise FmuError(self.name, call, time, "the FMU set terminateSimulation", self.log)
+        return step3
 
     def reset(self) -> None:
-        self._call("fmi2Reset", self._slave.reset)
+        self._call(self._calls["reset"], self._slave.reset)
         self._initialized = False
 
     def close(self) -> None:

@@ -23,7 +23,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from .component import FmuComponent, FmuError
+from .component import REAL_TYPES, FmuComponent, FmuError
 from .results import Recorder, write_result
 from .system import SpecError, SystemSpec
 
@@ -129,8 +129,9 @@ class Master:
             if d.causality != "input":
                 raise SpecError(f"connection {con}: {con.dst_component}.{con.dst_variable} has causality "
                                 f"{d.causality!r}, expected 'input'")
-            if s.type != d.type or s.type != "Real":
-                raise SpecError(f"connection {con}: types {s.type} -> {d.type}; only Real -> Real is supported")
+            if s.type not in REAL_TYPES or d.type not in REAL_TYPES:
+                raise SpecError(f"connection {con}: types {s.type} -> {d.type}; only Real (FMI 2) or Float64 "
+                                "(FMI 3) connections are supported")
             if s.unit and d.unit and s.unit != d.unit:
                 raise SpecError(f"connection {con}: unit {s.unit!r} -> {d.unit!r} do not agree")
             if not (s.unit and d.unit) and s.unit != d.unit:
@@ -165,7 +166,7 @@ class Master:
             state, through = [], []
             for out in comp.names_with("output"):
                 var = comp.variable(out)
-                if var.type != "Real":
+                if var.type not in REAL_TYPES:
                     continue
                 slot[(name, out)] = len(columns)
                 columns.append(f"{name}.{out}")

@@ -1,4 +1,5 @@
-"""Parameter start values converted to, and checked against, the FMI 2.0 type an FMU declares.
+"""Parameter start values converted to, and checked against, the FMI 2.0 type an FMU declares
+(or its FMI 3.0 counterpart: Float64 as Real, Int32 as Integer).
 
 One rule for every entry point (``--param COMPONENT.NAME=VALUE`` text, scenario-file and system-JSON
 values, Python callers): a value is accepted when it *is* a value of the declared type or is text that
@@ -29,6 +30,8 @@ _EXPECTED = {
     "Real": "a number (e.g. 0.5 or 1e-9)",
     "Integer": f"an integer in [{INT32_MIN}, {INT32_MAX}]",
     "Enumeration": f"an integer in [{INT32_MIN}, {INT32_MAX}]",
+    "Float64": "a number (e.g. 0.5 or 1e-9)",
+    "Int32": f"an integer in [{INT32_MIN}, {INT32_MAX}]",
     "Boolean": "true or false",
     "String": "a string",
 }
@@ -84,7 +87,7 @@ def convert_parameter(label: str, value, fmi_type: str):
     ...
     orchestration.parameter_types.ParameterTypeError: parameter plant.seed = 'abc' does not fit its FMI type Integer: expected an integer in [-2147483648, 2147483647]
     """
-    if fmi_type == "Real":
+    if fmi_type in ("Real", "Float64"):
         if isinstance(value, str):
             try:
                 return float(value.strip())
@@ -93,7 +96,7 @@ def convert_parameter(label: str, value, fmi_type: str):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             _fail(label, value, fmi_type)
         return float(value)
-    if fmi_type in ("Integer", "Enumeration"):
+    if fmi_type in ("Integer", "Enumeration", "Int32"):
         return _integer(label, value, fmi_type)
     if fmi_type == "Boolean":
         if isinstance(value, bool):

@@ -58,8 +58,9 @@ def native_source_hash(root: Path = NATIVE_ROOT) -> str:
     return digest.hexdigest()
 
 
-def _model_files(model: NativeModel) -> list[Path]:
-    folders = [NATIVE_ROOT / name for name in _SHARED_FOLDERS] + [NATIVE_ROOT / model.folder]
+def _model_files(model: NativeModel, shared: tuple[str, ...] = _SHARED_FOLDERS) -> list[Path]:
+    """The C files of ``model``: the ``shared`` folders (the FMI 2 layer's by default) and its own."""
+    folders = [NATIVE_ROOT / name for name in shared] + [NATIVE_ROOT / model.folder]
     if not (NATIVE_ROOT / model.folder / "model.c").is_file():
         raise NativeBuildError(f"{model.model_identifier}: {NATIVE_ROOT / model.folder / 'model.c'} is missing")
     files = [p for folder in folders for p in sorted(folder.glob("*")) if p.suffix in (".c", ".h")]

@@ -1,5 +1,6 @@
 """``orthoglide build``: build the FMUs into a folder (:func:`orthoglide.build.build_fmus`), and
-their native (C99) twins into ``<folder>/native`` (:func:`native_fmus.build_native_fmus`)."""
+their native (C99) twins into ``<folder>/native`` (:func:`native_fmus.build_native_fmus`), and the
+FMI 3.0 builds of the native twins into ``<folder>/native-fmi3`` (:func:`native_fmus.fmi3.build_native_fmi3_fmus`)."""
 
 from __future__ import annotations
 
@@ -38,6 +39,20 @@ def _build_native(args: argparse.Namespace) -> int:
         return 1
     print(f"{len(manifest['fmus'])} native FMU(s) in {Path(args.out) / 'native'} "
           f"(C sources {manifest['native_source_hash'][:12]})")
+    return _build_native_fmi3(args, only, win64)
+
+
+def _build_native_fmi3(args: argparse.Namespace, only, win64: bool) -> int:
+    from native_fmus import NativeBuildError
+    from native_fmus.fmi3 import FMI3_FOLDER, build_native_fmi3_fmus
+
+    try:
+        manifest = build_native_fmi3_fmus(args.out, Path(args.out) / FMI3_FOLDER, only=only, win64=win64,
+                                          progress=lambda line: None)
+    except NativeBuildError as err:
+        print(f"orthoglide build: {err}", file=sys.stderr)
+        return 1
+    print(f"{len(manifest['fmus'])} native FMI 3.0 FMU(s) in {Path(args.out) / FMI3_FOLDER}")
     return 0
 
 
@@ -58,11 +73,12 @@ def _cmd_build(args: argparse.Namespace) -> int:
 
 def add_build_parser(sub) -> argparse.ArgumentParser:
     """Register ``build`` on an argparse ``subparsers`` object."""
-    p = sub.add_parser("build", help="build the FMUs into a folder (default fmus/), native twins in fmus/native")
+    p = sub.add_parser("build", help="build the FMUs into a folder (default fmus/), native twins in fmus/native "
+                                        "(FMI 2.0) and fmus/native-fmi3 (FMI 3.0)")
     p.add_argument("--out", default="fmus", help="destination folder (default: fmus)")
     p.add_argument("--only", nargs="*", help="model identifiers to build (default: all)")
     p.add_argument("--flavour", choices=FLAVOURS, default="both",
-                   help="pythonfmu FMUs, their native (C99) twins in <out>/native (built from the pythonfmu "
-                        "ones, which must exist), or both (default)")
+                   help="pythonfmu FMUs, their native (C99) twins in <out>/native and <out>/native-fmi3 (FMI "
+                        "3.0; built from the pythonfmu ones, which must exist), or both (default)")
     p.set_defaults(func=_cmd_build)
     return p
