@@ -14,7 +14,7 @@ import shutil
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from fmpy import extract, read_model_description
+from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 from fmpy.fmi2 import (
@@ -28,6 +28,7 @@ from ctypes import byref, c_double, c_uint, c_void_p, cdll
 from ctypes.util import find_library
 from typing import Callable
 
+from .model_descriptions import model_description
 from .parameter_types import convert_parameter
 
 __all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
@@ -108,7 +109,7 @@ class FmuComponent:
         if not self.path.is_file():
             raise FmuError(name, "load", None, f"{self.path} is not a file")
         try:
-            self.model_description = read_model_description(str(self.path))
+            self.model_description = model_description(self.path)
         except Exception as err:  # FMPy raises plain Exceptions for a bad archive or XML
             raise FmuError(name, "load", None, f"{self.path} is not a valid FMU: {err}") from err
         if self.model_description.coSimulation is None:

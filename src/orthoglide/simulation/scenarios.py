@@ -16,9 +16,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Mapping
 
-from fmpy import read_model_description
-
 from orchestration import ComponentSpec, Connection, SystemSpec
+from orchestration.model_descriptions import model_description
 from orchestration.parameter_types import convert_parameter
 
 __all__ = ["Scenario", "PAPER_UNCERTAINTY", "CONTROLLER_FMUS", "TRAJECTORIES", "build_system",
@@ -149,7 +148,7 @@ def controller_path(scenario: Scenario) -> Path:
 def check_standard_io(path: Path) -> None:
     """Raise ScenarioError if the FMU at ``path`` lacks the standard controller inputs/outputs."""
     try:
-        md = read_model_description(str(path))
+        md = model_description(path)
     except Exception as err:
         raise ScenarioError(f"controller {path} is not a valid FMU: {err}") from None
     variables = {v.name: v for v in md.modelVariables}
@@ -207,7 +206,7 @@ def _component_parameters(scenario: Scenario, paths: dict[str, Path]) -> dict[st
     controller = {"loop_delay_steps": scenario.loop_delay_steps, "preview_steps": scenario.preview_steps,
                   "sample_time": SAMPLE_TIME}
     values = {"trajectory": trajectory, "controller": controller, "plant": plant}
-    known = {name: {v.name: v for v in read_model_description(str(path)).modelVariables}
+    known = {name: {v.name: v for v in model_description(path).modelVariables}
              for name, path in paths.items()}
     # a foreign controller gets only the parameters it declares
     values["controller"] = {k: v for k, v in controller.items() if k in known["controller"]}
