@@ -47,7 +47,7 @@ def _cmd_host_run(args: argparse.Namespace) -> int:
 
     try:
         run = run_host(args.host, args.ssp, out=args.out, stop_time=args.stop_time, proxy=args.proxy,
-                       timeout=args.timeout)
+                       timeout=args.timeout, clean=args.clean_env)
     except HostError as err:
         print(f"orthoglide host-run: {err}", file=sys.stderr)
         return 1
@@ -79,6 +79,10 @@ def add_host_run_parser(subparsers) -> argparse.ArgumentParser:
                    help="end of the run [s] (default: the SSP's DefaultExperiment stopTime)")
     p.add_argument("--proxy", action="store_true",
                    help="ecos only: run every FMU in its own proxyfmu process")
+    p.add_argument("--clean-env", action="store_true",
+                   help="ecos, libcosim: run the host with a clean environment (as env -i: no LD_PRELOAD, "
+                        "PYTHONHOME, PYTHONPATH, no Python on PATH; libcosim through its C library in a C "
+                        "host): for an SSP of native FMUs (export-ssp --flavour native)")
     p.add_argument("--timeout", type=positive, default=DEFAULT_TIMEOUT,
                    help=f"wall-clock limit of the host run [s] (default: {DEFAULT_TIMEOUT:g})")
     p.set_defaults(func=_cmd_host_run)

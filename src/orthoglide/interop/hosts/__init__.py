@@ -31,12 +31,13 @@ def host_available(host: str) -> tuple[bool, str]:
 
 
 def run_host(host: str, ssp: str | Path, out: str | Path | None = None, stop_time: float | None = None,
-             proxy: bool = False, timeout: float = DEFAULT_TIMEOUT) -> HostRun:
-    """Run ``ssp`` in ``host``; write our CSV (+ JSON side-car) to ``out`` if given."""
+             proxy: bool = False, timeout: float = DEFAULT_TIMEOUT, clean: bool = False) -> HostRun:
+    """Run ``ssp`` in ``host``; write our CSV (+ JSON side-car) to ``out`` if given. ``clean``: the
+    host process gets a clean environment (no Python, nothing inherited): for SSPs of native FMUs."""
     ok, reason = host_available(host)
     if not ok:
         raise HostError(host, f"not available: {reason}")
-    run = _module(host).run(ssp, stop_time=stop_time, timeout=timeout, proxy=proxy)
+    run = _module(host).run(ssp, stop_time=stop_time, timeout=timeout, proxy=proxy, clean=clean)
     if out is not None:
-        write_host_result(run, out, {"ssp": str(ssp), "proxy": proxy})
+        write_host_result(run, out, {"ssp": str(ssp), "proxy": proxy, "clean_environment": clean})
     return run

@@ -29,7 +29,7 @@ import numpy as np
 
 from orchestration import write_result
 
-__all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "run_process", "read_system",
+__all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "clean_environment", "run_process", "read_system",
            "write_host_result", "DEFAULT_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 600.0  # [s] wall-clock limit of one host run
@@ -103,6 +103,18 @@ def native_environment(base: Mapping[str, str] | None = None, extra_path: Sequen
     env["PYTHONNOUSERSITE"] = "1"
     if extra_path:
         env["PATH"] = os.pathsep.join([*(str(p) for p in extra_path), env.get("PATH", "")])
+    return env
+
+
+def clean_environment(extra_path: Sequence[str | Path] = ()) -> dict[str, str]:
+    """Environment of a host process that loads native FMUs only, as ``env -i PATH=<extra_path>``
+    gives it: nothing inherited (no ``LD_PRELOAD``, ``PYTHONHOME``, ``PYTHONPATH``), and ``PATH``
+    holds ``extra_path`` alone (the host's own folder: no Python on it)."""
+    env = {"PATH": os.pathsep.join(str(p) for p in extra_path)} if extra_path else {}
+    on_path = [Path(d) / name for d in env.get("PATH", "").split(os.pathsep) if d
+               for name in ("python", "python3")]
+    if any(p.exists() for p in on_path):
+        raise HostError("host", f"clean environment: a Python is on PATH ({[str(p) for p in on_path if p.exists()]})")
     return env
 
 

@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 
 
-from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, native_environment, run_process
+from .common import (read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, clean_environment,
+                     native_environment, run_process)
 
 __all__ = ["run", "available", "binaries", "proxy_source", "HOST", "MIN_STEPS"]
 
@@ -77,6 +78,26 @@ def binaries() -> tuple[Path, Path]:
             tmp.chmod(tmp.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
             os.replace(tmp, c)
     return copies[0], copies[1]
+
+
+#: the programs ecos runs itself (it unzips the SSP and the FMUs with ``unzip``, then ``sh -c chmod``)
+TOOLS = ("unzip", "sh", "chmod")
+
+
+def _tools_dir() -> Path:
+    """A folder of links to :data:`TOOLS` only: the PATH of a clean environment (no Python on it)."""
+    target = _cache_dir() / "ecos-tools"
+    target.mkdir(parents=True, exist_ok=True)
+    for name in TOOLS:
+        found = shutil.which(name)
+        if found is None:
+            raise HostError(HOST, f"ecos needs `{name}` on PATH (Debian package {'unzip' if name == 'unzip' else 'coreutils'})")
+        link = target / name
+        if not link.exists():
+            tmp = target / f".{name}.{os.getpid()}"
+            tmp.symlink_to(found)
+            os.replace(tmp, link)
+    return target
 
 
 def available() -> tuple[bool, str]:
@@ -127,8 +148,10 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
-        proxy: bool = False, remote: str | None = None) -> HostRun:
-    """Simulate ``ssp`` with ``ecos simulate``; ``proxy``: every FMU in its own proxyfmu process."""
+        proxy: bool = False, remote: str | None = None, clean: bool = False) -> HostRun:
+    """Simulate ``ssp`` with ``ecos simulate``; ``proxy``: every FMU in its own proxyfmu process;
+    ``clean``: in a clean environment (:func:`~.common.clean_environment`, for native FMUs) instead of
+    the one pythonfmu FMUs need."""
     ssp = Path(ssp).resolve()
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
     ecos, proxyfmu = binaries()
@@ -152,7 +175,10 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
                    "--startTime", repr(system.start_time),
                    "--stopTime", repr(system.start_time + (run_steps + 0.5) * h),
                    "--parameterSet", PARAMETER_SET, "--logLevel", "warn"]
-        env = native_environment(extra_path=[proxyfmu.parent])
+        env = (clean_environment([proxyfmu.parent, _tools_dir()]) if clean
+               else native_environment(extra_path=[proxyfmu.parent]))
+        if clean:
+            notes.append("clean environment: " + " ".join(f"{k}={v}" for k, v in env.items()))
         output, wall = run_process(HOST, command, tmp, env, timeout)
         _raise_on_logged_errors(output)
         if not csv.exists():

@@ -48,10 +48,12 @@ def available() -> tuple[bool, str]:
 
 
 def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
-        proxy: bool = False) -> HostRun:
+        proxy: bool = False, clean: bool = False) -> HostRun:
     """Simulate ``ssp`` with FMPy's ``simulate_ssp`` on its default experiment; return our columns."""
     if proxy:
         raise HostError(HOST, "--proxy is only available with --host ecos (FMPy has no out-of-process mode)")
+    if clean:
+        raise HostError(HOST, "--clean-env needs a host without Python: ecos or libcosim (FMPy is Python)")
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
     with tempfile.TemporaryDirectory(prefix="orthoglide-fmpy-ssp-") as tmp:
         result = Path(tmp) / "result.npz"

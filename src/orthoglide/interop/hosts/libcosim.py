@@ -39,8 +39,10 @@ def available() -> tuple[bool, str]:
 
 
 def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
-        proxy: bool = False) -> HostRun:
-    """Simulate ``ssp`` with libcosim's fixed-step algorithm; return our columns."""
+        proxy: bool = False, clean: bool = False) -> HostRun:
+    """Simulate ``ssp`` with libcosim's fixed-step algorithm; return our columns. ``clean``: through
+    libcosim's C library in a C host (:func:`c_host`) with a clean environment, no Python in the
+    process (for SSPs of native FMUs)."""
     if proxy:
         raise HostError(HOST, "--proxy is only available with --host ecos (use libcosim's proxyfmu "
                         "URIs in an OSP configuration instead)")
@@ -49,6 +51,8 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     step_ns = round(h * NANOSECONDS)
     if abs(step_ns / NANOSECONDS - h) > 1e-15:
         raise HostError(HOST, f"step size {h!r} s is not a whole number of nanoseconds")
+    if clean:
+        return _run_c_host(ssp, system, h, steps, step_ns, timeout)
     with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
         result = Path(tmp) / "result.npz"
         columns = ",".join(system.columns)
@@ -71,6 +75,64 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
              "t0: libcosim iterates the exchange in initialisation mode, then transfers once more"]
     return HostRun(HOST, ["time", *system.columns], rows, command, wall, notes)
+
+
+_C_HOST_SOURCE = Path(__file__).parent / "c" / "libcosim_host.c"
+
+
+def _libcosimc() -> Path:
+    import libcosimpy
+
+    library = Path(libcosimpy.__file__).parent / "libcosimc" / "libcosimc.so"
+    if not library.is_file():
+        raise HostError(HOST, f"{library} is missing from the libcosimpy package")
+    return library
+
+
+def c_host() -> Path:
+    """The C host ``libcosim_host`` (c/libcosim_host.c) linked against libcosimpy's libcosimc.so,
+    compiled once into the user cache (rebuilt when the source or the library changes)."""
+    import hashlib
+    import os
+    import shutil
+
+    from .ecos import _cache_dir
+
+    library = _libcosimc()
+    digest = hashlib.sha256(_C_HOST_SOURCE.read_bytes() + str(library).encode()).hexdigest()[:16]
+    target = _cache_dir() / f"libcosim_host-{digest}"
+    if target.is_file() and os.access(target, os.X_OK):
+        return target
+    cc = next((c for c in (os.environ.get("CC"), "cc", "gcc") if c and shutil.which(c)), None)
+    if cc is None:
+        raise HostError(HOST, "no C compiler to build the C host of libcosim (scripts/install-system-deps.sh)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(f".{target.name}.{os.getpid()}")
+    run_process(HOST, [cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(partial), str(_C_HOST_SOURCE),
+                       f"-L{library.parent}", "-l:libcosimc.so", f"-Wl,-rpath,{library.parent}"],
+                tempfile.gettempdir(), dict(os.environ), timeout=120)
+    os.replace(partial, target)
+    return target
+
+
+def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: float) -> HostRun:
+    from .common import clean_environment
+
+    host = c_host()
+    env = clean_environment()
+    with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
+        result = Path(tmp) / "result.csv"
+        command = [str(host), str(ssp), str(step_ns), str(steps), str(result), *system.columns]
+        output, wall = run_process(HOST, command, tmp, env, timeout)
+        if not result.exists():
+            raise HostError(HOST, "the C host wrote no result", output)
+        data = np.loadtxt(result, delimiter=",", ndmin=2)
+    if data.shape != (steps + 1, len(system.columns)):
+        raise HostError(HOST, f"expected {steps + 1} x {len(system.columns)} samples, got {data.shape}", output)
+    time = system.start_time + h * np.arange(steps + 1)
+    notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
+             "libcosim's C library (libcosimc) in a C host, clean environment (no variable inherited)"]
+    return HostRun(HOST, ["time", *system.columns], np.column_stack([time, data]), command, wall, notes)
 
 
 def _env() -> dict:
