@@ -8,7 +8,12 @@ Measures, with the FMUs in fmus/ (run `make fmus` first):
 - the wall time of the paper campaign at --jobs 1 and --jobs 2 (``--campaign``);
 - the RGPC design time;
 - the Monte Carlo throughput on a 2-worker LocalCluster and our master against ecos on the same SSP,
-  when those parts of the project are present.
+  when those parts of the project are present;
+- native against pythonfmu (``native`` in results.json, every ratio from one run of both sides):
+  the closed loop through our master (whole run, FMU loading included), the master's loop over the
+  native FMUs against its loop over trivial pass-through C FMUs with the same I/O (its floor,
+  native/passthrough), ecos and libcosim on the native SSP (clean environment) against the pythonfmu
+  SSP, and the Monte Carlo throughput of both flavours on the same 2-worker cluster.
 
 Writes bench/results.json. Usage: ``.venv/bin/python bench/run.py [--campaign] [--repeat N]``.
 """
@@ -34,37 +39,38 @@ def _best(fn, repeat: int) -> float:
     return min(times)
 
 
-def closed_loop(repeat: int) -> dict:
+def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "gpc", "rgpc"),
+                with_direct: bool = True, reuse_extraction: bool = False) -> dict:
+    """Real-time factors of one closed loop per controller through our master with the FMUs of
+    ``fmu_dir`` (default fmus/); ``with_direct``: also the plain-Python loop without FMI;
+    ``reuse_extraction``: the FMUs unzipped once (the fixed cost is then instantiation only, and the
+    loop-only figures do not carry the disk's noise)."""
     from orchestration import Master
     from orthoglide.simulation.direct import direct_loop
     from orthoglide.simulation.scenarios import Scenario, build_system
     from orthoglide_control.designs import design
 
     out = {}
-    for controller in ("ctc", "gpc", "rgpc"):
+    for controller in controllers:
         sc = Scenario(controller=controller, trajectory="triangle", max_acceleration=1.0,
-                      fmu_dir=str(ROOT / "fmus"))
+                      fmu_dir=str(fmu_dir or ROOT / "fmus"))
         spec, stop = build_system(sc)
-        master = Master(spec, 2.5e-3)
-        rst = design(controller)  # the offline design is not part of the loop
-        direct_loop(sc, 0.01, rst=rst)
+        master = Master(spec, 2.5e-3, reuse_extraction=reuse_extraction)
         wall = _best(lambda: master.run(stop), repeat)
         # loop-only time: the master's run minus a run of zero length is not possible (stop > 0), so
         # measure a 1-sample run for the fixed cost (load, instantiate, initialise, free)
         fixed = _best(lambda: master.run(2.5e-3), repeat)
+        out[controller] = {"simulated_s": stop, "master_wall_s": wall, "master_fixed_cost_s": fixed,
+                           "rtf_master": stop / wall, "rtf_master_loop_only": stop / max(wall - fixed, 1e-9),
+                           "us_per_step_master": (wall - fixed) / round(stop / 2.5e-3) * 1e6}
+        if not with_direct:
+            continue
+        rst = design(controller)  # the offline design is not part of the loop
+        direct_loop(sc, 0.01, rst=rst)
         direct = _best(lambda: direct_loop(sc, stop, rst=rst), repeat)
-        out[controller] = {
-            "simulated_s": stop,
-            "master_wall_s": wall,
-            "master_fixed_cost_s": fixed,
-            "rtf_master": stop / wall,
-            "rtf_master_loop_only": stop / max(wall - fixed, 1e-9),
-            "direct_wall_s": direct,
-            "rtf_direct": stop / direct,
-            "fmi_layer_ratio": (wall - fixed) / direct,
-            "us_per_step_master": (wall - fixed) / round(stop / 2.5e-3) * 1e6,
-            "us_per_step_direct": direct / round(stop / 2.5e-3) * 1e6,
-        }
+        out[controller].update({"direct_wall_s": direct, "rtf_direct": stop / direct,
+                                "fmi_layer_ratio": (wall - fixed) / direct,
+                                "us_per_step_direct": direct / round(stop / 2.5e-3) * 1e6})
     return out
 
 
@@ -106,11 +112,77 @@ def optional_parts() -> dict:
     return out
 
 
-def hosts_against_master() -> dict:
+def passthrough_fmus(folder: Path) -> Path:
+    """Trivial pass-through C FMUs with the I/O of the trajectory, the CTC controller and the plant
+    (native/passthrough, built with the same FMI layer from the pythonfmu twins) in ``folder``."""
+    from native_fmus.build import build_native_fmu, native_source_hash
+    from native_fmus.models import NativeModel
+
+    digest = native_source_hash()
+    for name in ("TrajectoryGenerator", "CtcController", "OrthoglidePlant"):
+        build_native_fmu(NativeModel(name, "passthrough"), ROOT / "fmus" / f"{name}.fmu", folder, digest, win64=False)
+    return folder
+
+
+def native_against_python(repeat: int) -> dict:
+    """Every native-vs-pythonfmu figure; each ratio from both sides measured here, in this run."""
+    import tempfile
+
+    from orthoglide.simulation.flavours import flavour_dir
+
+    native_dir = Path(flavour_dir(ROOT / "fmus", "native"))
+    python = closed_loop(repeat, with_direct=False)
+    native = closed_loop(repeat, native_dir, with_direct=False)
+    out = {"load_average_1min_before": __import__("os").getloadavg()[0], "closed_loop": {}}
+    for c in python:
+        out["closed_loop"][c] = {
+            "python_wall_s": python[c]["master_wall_s"], "native_wall_s": native[c]["master_wall_s"],
+            "speedup_whole_run": python[c]["master_wall_s"] / native[c]["master_wall_s"],
+            "python_rtf": python[c]["rtf_master"], "native_rtf": native[c]["rtf_master"],
+            "native_rtf_loop_only": native[c]["rtf_master_loop_only"],
+            "python_us_per_step": python[c]["us_per_step_master"],
+            "native_us_per_step": native[c]["us_per_step_master"]}
+    # the master's own floor: same loop over pass-through FMUs, both unzipped once (loop-only figures)
+    loop = closed_loop(repeat, native_dir, with_direct=False, reuse_extraction=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        floor = closed_loop(repeat, passthrough_fmus(Path(tmp)), controllers=("ctc",), with_direct=False,
+                            reuse_extraction=True)["ctc"]
+    out["master_floor"] = {"passthrough_us_per_step": floor["us_per_step_master"],
+                           "native_us_per_step": {c: r["us_per_step_master"] for c, r in loop.items()},
+                           "native_rtf_loop_only": {c: r["rtf_master_loop_only"] for c, r in loop.items()},
+                           "native_over_passthrough": {c: r["us_per_step_master"] / floor["us_per_step_master"]
+                                                       for c, r in loop.items()}}
+    out["hosts"] = {flavour: hosts_against_master(flavour) for flavour in ("python", "native")}
+    for host in ("ecos", "libcosim"):
+        a, b = out["hosts"]["python"].get(f"{host}_s"), out["hosts"]["native"].get(f"{host}_s")
+        if isinstance(a, float) and isinstance(b, float):
+            out["hosts"][f"{host}_speedup"] = a / b
+    out["montecarlo"] = {flavour: montecarlo(flavour, samples) for flavour, samples in (("python", 10), ("native", 60))}
+    out["montecarlo"]["throughput_ratio"] = (out["montecarlo"]["native"]["runs_per_second"]
+                                             / out["montecarlo"]["python"]["runs_per_second"])
+    return out
+
+
+def montecarlo(flavour: str, samples: int) -> dict:
+    """Monte Carlo throughput of one flavour on a fresh 2-worker LocalCluster (all controllers)."""
+    import tempfile
+
+    from orthoglide.campaigns.montecarlo import MonteCarloConfig, run_montecarlo
+    from orthoglide.simulation.flavours import flavour_dir
+
+    with tempfile.TemporaryDirectory() as tmp:
+        outcome = run_montecarlo(MonteCarloConfig(samples=samples, fmu_dir=flavour_dir(ROOT / "fmus", flavour)),
+                                 Path(tmp) / "mc", workers=2, progress=False)
+    return {"samples": samples, "runs": outcome.runs, "wall_s": outcome.wall_time_s,
+            "runs_per_second": outcome.runs_per_second}
+
+
+def hosts_against_master(flavour: str = "python") -> dict:
     """Wall time of the same SSP (GPC, triangle 1 m/s²) in ecos and libcosim vs our Jacobi master.
 
     Each host runs as a subprocess (its start-up included), our master in this process (FMU loading
-    included); all on one process, so this compares whole runs, not loops.
+    included); all on one process, so this compares whole runs, not loops. ``flavour`` native: the
+    native SSP, the hosts in a clean environment (libcosim through its C library).
     """
     import tempfile
 
@@ -119,8 +191,10 @@ def hosts_against_master() -> dict:
     from orthoglide.simulation.scenarios import Scenario, build_system
     from orthoglide.interop.ssp import export_ssp
 
+    from orthoglide.simulation.flavours import flavour_dir
+
     sc = Scenario(controller="gpc", trajectory="triangle", max_acceleration=1.0, exchange="jacobi",
-                  fmu_dir=str(ROOT / "fmus"))
+                  fmu_dir=flavour_dir(ROOT / "fmus", flavour))
     spec, stop = build_system(sc)
     master = Master(spec, 2.5e-3, exchange="jacobi")
     out = {"simulated_s": stop, "our_master_s": _best(lambda: master.run(stop), 3)}
@@ -128,7 +202,8 @@ def hosts_against_master() -> dict:
         ssp = export_ssp(sc, Path(tmp) / "gpc.ssp", host="ecos")
         for host in ("ecos", "libcosim"):
             ok, reason = host_available(host)
-            out[f"{host}_s"] = (min(run_host(host, ssp).wall_time_s for _ in range(3)) if ok
+            clean = flavour == "native"
+            out[f"{host}_s"] = (min(run_host(host, ssp, clean=clean).wall_time_s for _ in range(3)) if ok
                                 else f"not measured: {reason}")
     return out
 
@@ -137,21 +212,25 @@ def main() -> None:  # the __main__ guard below matters: Dask's workers re-impor
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--campaign", action="store_true", help="also time the paper campaign (~1 min)")
     parser.add_argument("--repeat", type=int, default=3, help="repetitions; the best is kept (3)")
+    parser.add_argument("--native-only", action="store_true", help="only the native-vs-pythonfmu figures")
     args = parser.parse_args()
     results = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
                            "cpus": __import__("os").cpu_count()}}
-    results["closed_loop"] = closed_loop(args.repeat)
-    results.update(rgpc_design(args.repeat))
-    if args.campaign:
-        results.update(campaign())
-    results.update(optional_parts())
-    for controller, r in results["closed_loop"].items():
+    if not args.native_only:
+        results["closed_loop"] = closed_loop(args.repeat)
+        results.update(rgpc_design(args.repeat))
+        if args.campaign:
+            results.update(campaign())
+        results.update(optional_parts())
+    results["native"] = native_against_python(args.repeat)
+    for controller, r in results.get("closed_loop", {}).items():
         print(f"{controller:5s} master RTF {r['rtf_master']:6.1f} (loop only {r['rtf_master_loop_only']:6.1f}, "
               f"{r['us_per_step_master']:6.0f} us/step)  direct RTF {r['rtf_direct']:6.1f} "
               f"({r['us_per_step_direct']:5.0f} us/step)  FMI layer x{r['fmi_layer_ratio']:.2f}")
     for key, value in results.items():
-        if key not in ("closed_loop", "machine"):
+        if key not in ("closed_loop", "machine", "native"):
             print(f"{key}: {value}")
+    print("native:", json.dumps(results["native"], indent=1))
     (HERE / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     print(f"wrote {HERE / 'results.json'}")
 
