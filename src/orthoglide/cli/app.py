@@ -2,7 +2,8 @@
 
 Sub-commands: ``build`` (the FMUs), ``design`` (the RST designs), ``run`` (one closed-loop
 scenario), ``simulate`` (a system description), ``compare`` (two result CSVs), ``campaign`` (the
-paper's experiments, Monte Carlo), ``export-ssp`` and ``host-run`` (third-party hosts).
+paper's experiments, Monte Carlo), ``export-ssp`` and ``host-run`` (third-party hosts), ``export-fmu``
+(the closed loop as one FMU).
 Usage errors exit with code 2 and a one-line message naming the bad value; a failed simulation
 exits with 1 after writing what it recorded.
 
@@ -20,6 +21,7 @@ from .build import add_build_parser
 from .campaign import add_campaign_parser
 from .compare import add_compare_parser
 from .design import add_design_parser
+from .export_fmu import add_export_fmu_parser
 from .hosts import add_export_ssp_parser, add_host_run_parser
 from .simulate import add_run_parser
 
@@ -38,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_campaign_parser(sub)
     add_export_ssp_parser(sub)
     add_host_run_parser(sub)
+    add_export_fmu_parser(sub)
 
     return parser
 
