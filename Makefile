@@ -33,4 +33,4 @@ reproduce: fmus
 	$(CLI) campaign paper --out results/paper --jobs $(JOBS) --fmus fmus
 
 clean:
-	rm -rf fmus/*.fmu fmus/manifest.json fmus/native results .pytest_cache
+	rm -rf fmus/*.fmu fmus/manifest.json fmus/native fmus/native-fmi3 results .pytest_cache
