@@ -1,5 +1,5 @@
 /*
- * model.h -- the contract between one native model and the FMI layer (native/fmi2, later fmi3).
+ * model.h -- the contract between one native model and the FMI layers (native/fmi2, native/fmi3).
  *
  * A native FMU is built from three parts:
  *
@@ -18,7 +18,8 @@
  *
  * The FMI layer owns everything FMI: argument and state checks, value references, start values,
  * the declared-range check of parameters, time bookkeeping, logging. A model never includes an
- * FMI header, so the same model.c serves the FMI 2 layer and a later FMI 3 layer.
+ * FMI header, so the same model.c serves the FMI 2 layer and the FMI 3 layer (native/fmi3, which
+ * maps Real to Float64, Integer to Int32 and adds the independent variable `time`).
  *
  * Generated tables in variables.h (one line per variable, in value-reference order):
  *

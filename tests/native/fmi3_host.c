@@ -1,6 +1,7 @@
 /*
  * fmi3_host.c -- a small FMI 3.0 co-simulation host for the FMI 3 layer's tests, compiled for
- * x86_64-linux, optionally with -fsanitize=address,undefined.
+ * x86_64-linux (optionally with -fsanitize=address,undefined) and for x86_64-windows (mingw-w64, run under
+ * wine64).
  *
  *   fmi3_host run <library> <token> <resource-path> <steps> <h> [p:vr=value ...] [i:vr=value ...] [o:vr ...]
  *       instantiate, set the Float64 parameters p, initialise, then at each of `steps` steps set the
@@ -14,13 +15,24 @@
  * Exit code 0 when the library loaded and every call returned (a crash or a sanitizer report is
  * what the tests look for), 2 for a usage error.
  */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3FunctionTypes.h"
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Library;
+static Library open_library(const char *path) { return LoadLibraryA(path); }
+static void *symbol(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
+#else
+#include <dlfcn.h>
+typedef void *Library;
+static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *symbol(Library lib, const char *name) { return dlsym(lib, name); }
+#endif
 
 #define MAX_VARIABLES 64
 
@@ -60,13 +72,13 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
 
 static int load(const char *path)
 {
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    Library lib = open_library(path);
     if (lib == NULL) {
-        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
+        fprintf(stderr, "cannot load %s\n", path);
         return 0;
     }
 #define LOAD(field, name)                                       \
-    *(void **)(&F.field) = dlsym(lib, name);                    \
+    *(void **)(&F.field) = symbol(lib, name);                   \
     if (F.field == NULL) {                                      \
         fprintf(stderr, "%s does not export %s\n", path, name); \
         return 0;                                               \
