@@ -26,6 +26,7 @@ import platform
 import time
 from pathlib import Path
 
+LOOP_STOP_TIME = 20.0  # [s] simulated by the loop-only comparison of native and pass-through FMUs
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 
@@ -40,11 +41,12 @@ def _best(fn, repeat: int) -> float:
 
 
 def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "gpc", "rgpc"),
-                with_direct: bool = True, reuse_extraction: bool = False) -> dict:
+                with_direct: bool = True, reuse_extraction: bool = False, stop_time: float | None = None) -> dict:
     """Real-time factors of one closed loop per controller through our master with the FMUs of
     ``fmu_dir`` (default fmus/); ``with_direct``: also the plain-Python loop without FMI;
     ``reuse_extraction``: the FMUs unzipped once (the fixed cost is then instantiation only, and the
-    loop-only figures do not carry the disk's noise)."""
+    loop-only figures do not carry the disk's noise); ``stop_time``: a longer run [s] (the triangle,
+    then rest), so that the loop outweighs the fixed cost."""
     from orchestration import Master
     from orthoglide.simulation.direct import direct_loop
     from orthoglide.simulation.scenarios import Scenario, build_system
@@ -53,7 +55,7 @@ def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "g
     out = {}
     for controller in controllers:
         sc = Scenario(controller=controller, trajectory="triangle", max_acceleration=1.0,
-                      fmu_dir=str(fmu_dir or ROOT / "fmus"))
+                      fmu_dir=str(fmu_dir or ROOT / "fmus"), stop_time=stop_time)
         spec, stop = build_system(sc)
         master = Master(spec, 2.5e-3, reuse_extraction=reuse_extraction)
         wall = _best(lambda: master.run(stop), repeat)
@@ -139,14 +141,15 @@ def native_against_python(repeat: int) -> dict:
             "python_wall_s": python[c]["master_wall_s"], "native_wall_s": native[c]["master_wall_s"],
             "speedup_whole_run": python[c]["master_wall_s"] / native[c]["master_wall_s"],
             "python_rtf": python[c]["rtf_master"], "native_rtf": native[c]["rtf_master"],
-            "native_rtf_loop_only": native[c]["rtf_master_loop_only"],
-            "python_us_per_step": python[c]["us_per_step_master"],
-            "native_us_per_step": native[c]["us_per_step_master"]}
-    # the master's own floor: same loop over pass-through FMUs, both unzipped once (loop-only figures)
-    loop = closed_loop(repeat, native_dir, with_direct=False, reuse_extraction=True)
+            # loop only = run minus a 1-sample run: meaningful for pythonfmu (the loop dominates); for the
+            # native FMUs the loop is below the noise of the fixed cost here, see master_floor instead
+            "python_us_per_step": python[c]["us_per_step_master"]}
+    # the master's own floor: same loop over pass-through FMUs, both unzipped once, 20 s simulated
+    # (8000 steps: the loop, not the instantiation, is measured)
+    loop = closed_loop(repeat, native_dir, with_direct=False, reuse_extraction=True, stop_time=LOOP_STOP_TIME)
     with tempfile.TemporaryDirectory() as tmp:
         floor = closed_loop(repeat, passthrough_fmus(Path(tmp)), controllers=("ctc",), with_direct=False,
-                            reuse_extraction=True)["ctc"]
+                            reuse_extraction=True, stop_time=LOOP_STOP_TIME)["ctc"]
     out["master_floor"] = {"passthrough_us_per_step": floor["us_per_step_master"],
                            "native_us_per_step": {c: r["us_per_step_master"] for c, r in loop.items()},
                            "native_rtf_loop_only": {c: r["rtf_master_loop_only"] for c, r in loop.items()},
@@ -158,23 +161,32 @@ def native_against_python(repeat: int) -> dict:
         if isinstance(a, float) and isinstance(b, float):
             out["hosts"][f"{host}_speedup"] = a / b
     out["montecarlo"] = {flavour: montecarlo(flavour, samples) for flavour, samples in (("python", 10), ("native", 60))}
-    out["montecarlo"]["throughput_ratio"] = (out["montecarlo"]["native"]["runs_per_second"]
-                                             / out["montecarlo"]["python"]["runs_per_second"])
+    if all("runs_per_second" in out["montecarlo"][f] for f in ("python", "native")):
+        out["montecarlo"]["throughput_ratio"] = (out["montecarlo"]["native"]["runs_per_second"]
+                                                 / out["montecarlo"]["python"]["runs_per_second"])
     return out
 
 
 def montecarlo(flavour: str, samples: int) -> dict:
-    """Monte Carlo throughput of one flavour on a fresh 2-worker LocalCluster (all controllers)."""
+    """Monte Carlo throughput of one flavour on a fresh 2-worker LocalCluster (all controllers).
+
+    Run as `orthoglide campaign montecarlo` in a child process: this process has loaded pythonfmu
+    FMUs, whose bundled packages would shadow the installed ones in the workers' preflight check.
+    """
+    import re
+    import subprocess
+    import sys
     import tempfile
 
-    from orthoglide.campaigns.montecarlo import MonteCarloConfig, run_montecarlo
-    from orthoglide.simulation.flavours import flavour_dir
-
     with tempfile.TemporaryDirectory() as tmp:
-        outcome = run_montecarlo(MonteCarloConfig(samples=samples, fmu_dir=flavour_dir(ROOT / "fmus", flavour)),
-                                 Path(tmp) / "mc", workers=2, progress=False)
-    return {"samples": samples, "runs": outcome.runs, "wall_s": outcome.wall_time_s,
-            "runs_per_second": outcome.runs_per_second}
+        command = [sys.executable, "-m", "orthoglide.cli", "campaign", "montecarlo", "--samples", str(samples),
+                   "--workers", "2", "--flavour", flavour, "--fmus", str(ROOT / "fmus"), "--out", str(Path(tmp) / "mc")]
+        done = subprocess.run(command, capture_output=True, text=True)
+    found = re.search(r"(\d+) runs on (\d+) worker\(s\) in ([0-9.]+) s \(([0-9.]+) runs/s\)", done.stdout)
+    if done.returncode != 0 or not found:
+        return {"error": (done.stdout + done.stderr)[-400:]}
+    return {"samples": samples, "runs": int(found.group(1)), "workers": int(found.group(2)),
+            "wall_s": float(found.group(3)), "runs_per_second": float(found.group(4))}
 
 
 def hosts_against_master(flavour: str = "python") -> dict:
