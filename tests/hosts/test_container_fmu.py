@@ -100,6 +100,23 @@ def test_the_container_exchange_is_not_jacobi(exported, native_fmi3_fmu_dir):
     assert _max_difference(container, jacobi, ["controller.force_1", "controller.force_2"]) > 1.0  # [N]
 
 
+def test_the_ssp_connection_order_would_be_neither_exchange(native_fmi3_fmu_dir, tmp_path, monkeypatch):
+    """Why the export orders the connections: in build_system's (and the SSP's) order, axis by axis,
+    the controller computes force_1 before its axis-2 and axis-3 inputs are updated."""
+    import orthoglide.interop.container as container
+
+    scenario = SCENARIOS["ctc_load_clean"]
+    monkeypatch.setattr(container, "_dependency_rank", lambda spec, variables: {c.name: 0 for c in spec.components})
+    fmu = container.export_fmu(scenario.replace(fmu_dir=str(native_fmi3_fmu_dir)), tmp_path / "ssp_order.fmu")
+    run = simulate_fmu(str(fmu))
+    forces = ["controller.force_1", "controller.force_2", "controller.force_3"]
+    for exchange in ("ordered", "jacobi"):
+        master = _master(scenario, native_fmi3_fmu_dir, exchange,
+                         params={"controller.loop_delay_steps": 0, "controller.preview_steps": 10,
+                                 "trajectory.preview_steps": 10})
+        assert _max_difference(run, master, forces) > 1e-3, exchange  # [N] neither exchange
+
+
 def test_fmpy_simulate_command_line_runs_it(exported, tmp_path):
     out = tmp_path / "closed_loop.csv"
     result = subprocess.run([sys.executable, "-m", "fmpy", "simulate", str(exported["ctc_load_clean"]),

@@ -188,7 +188,10 @@ def export_fmu(scenario: Scenario, out: str | Path) -> Path:
     Path
         ``out``.
     """
-    from fmpy.container_fmu.cli import create_container_fmu
+    try:
+        from fmpy.container_fmu.cli import create_container_fmu
+    except ImportError as err:  # an FMPy before 0.3.32 has another container API
+        raise ContainerError(f"export-fmu needs FMPy >= 0.3.32 (fmpy.container_fmu): {err}") from err
     from fmpy.validation import validate_fmu
 
     out = Path(out)
