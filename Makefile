@@ -20,11 +20,12 @@ $(VENV)/.installed: pyproject.toml
 
 venv: $(VENV)/.installed
 
+# the build compiles pythonfmu's loader (g++, patch, Python headers: scripts/install-system-deps.sh)
 fmus: venv system-deps
 	$(CLI) build --out fmus
 
 system-deps:
-	bash scripts/install-system-deps.sh
+	PYTHON=$(PYTHON) bash scripts/install-system-deps.sh
 
 test: system-deps fmus
 	$(PY) -m pytest -n $(JOBS) -q

@@ -8,7 +8,7 @@ error (a parameter out of range, a step refused at the workspace boundary); afte
 re-instantiation; the plant started at the trajectory's first point or 29 mm away from it (large
 first forces, several hundred N); under FMPy (our :class:`orchestration.FmuComponent`) and under the
 third-party hosts ecos (native and with ``proxyfmu``), libcosim and FMPy's ``simulate_ssp``, driven
-through ``orthoglide.hosts`` on an exported SSP.
+through ``orthoglide.interop.hosts`` on an exported SSP.
 
 Every process runs with ``MALLOC_CHECK_=3`` (glibc's malloc checks, which abort on the first
 inconsistency; glibc >= 2.34 needs ``libc_malloc_debug.so.0`` preloaded for it, done here when the
@@ -73,7 +73,7 @@ class Pattern:
     Attributes
     ----------
     host : str
-        ``fmpy`` (our FmuComponent in the process itself), or a host of ``orthoglide.hosts``.
+        ``fmpy`` (our FmuComponent in the process itself), or a host of ``orthoglide.interop.hosts``.
     sets : int
         Sets of the five FMUs, each extracted into its own folder (1 or 2).
     teardown : str
@@ -241,9 +241,9 @@ def run_fmpy(pattern: Pattern, fmus: Path, steps: int, seed: int) -> dict:
 def run_host_pattern(pattern: Pattern, fmus: Path, steps: int, seed: int) -> dict:
     """Export a short closed-loop SSP (plant 29 mm off for ``mismatch``) and run it in the host;
     a host that crashed is reported with its exit and output (the host runs in its own process)."""
-    from orthoglide.hosts import HostError, host_available, run_host
-    from orthoglide.scenarios import Scenario, reference_trajectory
-    from orthoglide.ssp import export_ssp
+    from orthoglide.interop.hosts import HostError, host_available, run_host
+    from orthoglide.simulation.scenarios import Scenario, reference_trajectory
+    from orthoglide.interop.ssp import export_ssp
 
     ok, reason = host_available(pattern.host)
     if not ok:
@@ -460,8 +460,9 @@ def main(argv=None) -> int:
         outcomes = list(pool.map(lambda job: run_child(job[0], job[1], fmus.resolve(), args.steps,
                                                        args.valgrind, args.timeout), jobs))
     table = summarize(outcomes, patterns)
-    print(f"{len(outcomes)} processes, {args.steps} steps per set, MALLOC_CHECK_=3 and MALLOC_PERTURB_"
-          f"{' under valgrind' if args.valgrind else ''}, {time.perf_counter() - t0:.0f} s")
+    checks = "under valgrind memcheck" if args.valgrind else "MALLOC_CHECK_=3 and MALLOC_PERTURB_"
+    print(f"{len(outcomes)} processes, {args.steps} steps per set, {checks}, FMUs {fmus}, "
+          f"{time.perf_counter() - t0:.0f} s")
     print_table(table)
     bad = [o for o in outcomes if o.kind in ("abort", "crash") or o.glibc or o.valgrind_errors]
     for o in bad:

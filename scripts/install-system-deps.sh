@@ -6,12 +6,21 @@
 #   cmake                 FMPy's rebuild of an FMU from its sources (fmpy.build, tests/native).
 #   gcc-mingw-w64-x86-64  mingw-w64 cross compiler of the native FMUs' win64 DLLs.
 #   wine64                runs the win64 test host that checks those DLLs (tests/native).
+#   g++, patch            `orthoglide build` compiles pythonfmu's FMI loader from its sdist with our
+#                         fixes (src/fmu_support/loader/).
+#   python3-dev           the Python headers of that compile, only when the interpreter that builds
+#                         ($PYTHON, default python3) has none (a pyenv or python.org build has its own).
+#   valgrind              memcheck in the pythonfmu stress test (tests/fmus/test_stress_pythonfmu.py).
 # Idempotent and fast when everything is present (one dpkg query, no network). Installs with apt-get
 # only when running as root on a Debian/Ubuntu system; otherwise prints what to install and exits 0,
 # so that `make test` still runs (the ecos tests then skip and say why).
 set -euo pipefail
 
-PACKAGES=(libtbb12 gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64)
+PACKAGES=(libtbb12 gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64 g++ patch valgrind)
+if ! "${PYTHON:-python3}" -c 'import os, sys, sysconfig
+sys.exit(not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null; then
+    PACKAGES+=(python3-dev)
+fi
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
@@ -26,13 +35,13 @@ fi
 
 if ! command -v apt-get >/dev/null 2>&1; then
     echo "install-system-deps: missing ${missing[*]} and no apt-get here; install them (oneTBB runtime" \
-         "libtbb.so.12 for the ecos host, a C compiler, mingw-w64 and wine64 for the native FMUs)" \
-         "with your package manager" >&2
+         "libtbb.so.12 for the ecos host, a C compiler, mingw-w64 and wine64 for the native FMUs," \
+         "g++, patch and the Python headers for the pythonfmu loader, valgrind) with your package manager" >&2
     exit 0
 fi
 
 if [ "$(id -u)" -ne 0 ]; then
-    echo "install-system-deps: missing ${missing[*]} (ecos host, native FMUs); as root run:" >&2
+    echo "install-system-deps: missing ${missing[*]} (ecos host, native FMUs, pythonfmu loader); as root run:" >&2
     echo "    apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends ${missing[*]}" >&2
     exit 0
 fi

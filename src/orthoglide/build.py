@@ -2,9 +2,10 @@
 
 Each FMU bundles the same model packages (``orthoglide_model``, ``orthoglide_control``,
 ``fmu_support``) and a build-info file with their source hash, so that FMUs of different builds are
-refused when mixed in one process. The build is staged in a temporary folder and moved into place
-only when every FMU has passed ``fmpy.validation.validate_fmu``: a failed build leaves the previous
-FMUs untouched.
+refused when mixed in one process. On Linux its binary is pythonfmu's loader compiled from
+pythonfmu's sources with our fixes (:mod:`fmu_support.loader`). The build is staged in a temporary
+folder and moved into place only when every FMU has passed ``fmpy.validation.validate_fmu``: a
+failed build leaves the previous FMUs untouched.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from pythonfmu import FmuBuilder
 
 import fmu_support
 from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_hash
+from fmu_support.loader import PATCH, SDIST, LoaderError, install_loader, loader_library, supported
 
 __all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "BuildError", "SRC_ROOT"]
 
@@ -101,6 +103,11 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
     packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
     digest = source_hash(packages)
     manifest = {"source_hash": digest, "versions": _versions(), "fmus": {}}
+    try:  # pythonfmu's loader compiled from its sources with our fixes (fmu_support.loader, issue 14)
+        loader = loader_library(progress) if supported()[0] else None
+    except LoaderError as err:
+        raise BuildError(str(err)) from None
+    manifest["loader"] = f"{SDIST} sources + {PATCH.name}" if loader else f"stock: {supported()[1]}"
     with tempfile.TemporaryDirectory(prefix="orthoglide_build_") as tmp:
         tmp = Path(tmp)
         staging, resources = tmp / "fmus", tmp / "resources"
@@ -115,6 +122,8 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
             fmu = FmuBuilder.build_FMU(SRC_ROOT / source.script, dest=staging,
                                        project_files=[*packages, info, *extra],
                                        canHandleVariableCommunicationStepSize=source.variable_step)
+            if loader is not None:
+                install_loader(fmu, loader)
             problems = validate_fmu(str(fmu))
             if problems:
                 raise BuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))
