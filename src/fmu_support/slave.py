@@ -91,9 +91,10 @@ class DescribedSlave(Fmi2Slave):
         raise NotImplementedError
 
     # -- FMI callbacks -------------------------------------------------------------------------
-    # pythonfmu 0.7.0 frees the Python instance when a callback raises and frees it again in
-    # fmi2FreeInstance (a double Py_DECREF that crashes the host at random). So no callback may
-    # raise: a failure is logged as fmi2Error and reported by the next do_step as fmi2Discard.
+    # A callback that raises ends the instance (fmi2Fatal), and pythonfmu 0.7.0's stock loader then
+    # released the Python instance twice (a host crash at random; our patched loader of
+    # fmu_support.loader releases it once). So no callback may raise: a failure is logged as
+    # fmi2Error and reported by the next do_step as fmi2Discard.
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
         # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros;

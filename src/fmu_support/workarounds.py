@@ -1,4 +1,6 @@
-"""Work-arounds for two defects of pythonfmu 0.7.0's native loader (``PySlaveInstance.cpp``).
+"""Work-arounds for pythonfmu 0.7.0's native loader (``PySlaveInstance.cpp``) that stay in the
+FMUs' Python code. The loader's memory errors are fixed in the loader itself: the build compiles it
+from pythonfmu's sources with ``fmu_support/loader/pythonfmu-loader.patch`` (issue 14).
 
 1. On every ``fmi2Instantiate`` its ``findClass`` re-executes the FMU script in the module's
    namespace and then calls ``Py_DECREF`` on that namespace, which it only borrowed
@@ -6,9 +8,11 @@
    a few instances the dictionary is freed, and the next instance finds garbage (a random
    ``AttributeError`` or a segmentation fault of the host). :func:`hold_script_namespace`, called at
    module level by every FMU script, runs at each of those re-executions and takes exactly the
-   reference that the loader drops.
-2. When a callback raises, the loader releases the Python instance and releases it again in
-   ``fmi2FreeInstance``; hence no callback of ours may raise (see :mod:`fmu_support.slave`).
+   reference that the loader drops. The patch leaves this release alone on purpose: the scripts
+   balance it, and so does every pythonfmu FMU built against the stock loader.
+2. When a callback raised, the stock loader released the Python instance and released it again in
+   ``fmi2FreeInstance``. The patched loader releases it once, but a raise still ends the instance
+   (fmi2Fatal); hence no callback of ours raises (see :mod:`fmu_support.slave`).
 """
 
 from __future__ import annotations
