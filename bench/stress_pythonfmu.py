@@ -6,9 +6,10 @@ Patterns (:data:`PATTERNS`): one set, or two sets of the five FMUs extracted sep
 freed (``fmi2Terminate`` + ``fmi2FreeInstance``) or the process exiting with them alive; after an FMU
 error (a parameter out of range, a step refused at the workspace boundary); after ``fmi2Reset`` and
 re-instantiation; the plant started at the trajectory's first point or 29 mm away from it (large
-first forces, several hundred N); under FMPy (our :class:`orchestration.FmuComponent`) and under the
-third-party hosts ecos (native and with ``proxyfmu``), libcosim and FMPy's ``simulate_ssp``, driven
-through ``orthoglide.interop.hosts`` on an exported SSP.
+first forces, several hundred N); with a native (C) controller FMU beside them; under FMPy (our
+:class:`orchestration.FmuComponent`) and under the third-party hosts ecos (native and with
+``proxyfmu``), libcosim and FMPy's ``simulate_ssp``, driven through ``orthoglide.interop.hosts`` on an
+exported SSP.
 
 Every process runs with ``MALLOC_CHECK_=3`` (glibc's malloc checks, which abort on the first
 inconsistency; glibc >= 2.34 needs ``libc_malloc_debug.so.0`` preloaded for it, done here when the
@@ -88,6 +89,9 @@ class Pattern:
         instantiated again from the same extraction).
     proxy : bool
         ecos only: every FMU in its own ``proxyfmu`` process.
+    native : bool
+        FMPy only: a native (C) CtcController from ``<fmus>/native/`` beside the pythonfmu FMUs,
+        instantiated, initialised and stepped with the closing controller's inputs.
     """
 
     host: str = "fmpy"
@@ -96,6 +100,7 @@ class Pattern:
     start: str = "mismatch"
     event: str = "none"
     proxy: bool = False
+    native: bool = False
 
 
 PATTERNS: dict[str, Pattern] = {
@@ -103,6 +108,7 @@ PATTERNS: dict[str, Pattern] = {
     "fmpy-1set-exit-mismatch": Pattern(sets=1, teardown="exit"),
     "fmpy-2sets-free-mismatch": Pattern(sets=2, teardown="free"),
     "fmpy-2sets-exit-mismatch": Pattern(sets=2, teardown="exit"),  # the reproducer of issue 14
+    "fmpy-2sets-exit-mismatch-native": Pattern(sets=2, teardown="exit", native=True),
     "fmpy-2sets-exit-matched": Pattern(sets=2, teardown="exit", start="matched"),
     "fmpy-bad-parameter-exit": Pattern(sets=1, teardown="exit", event="bad-parameter"),
     "fmpy-bad-parameter-free": Pattern(sets=1, teardown="free", event="bad-parameter"),
@@ -150,30 +156,34 @@ class _Set:
             events.append(f"plant refused its parameters: {err.detail}")
         return events
 
-    def run(self, steps: int, event: str, controller: str, t0: float = 0.0) -> list[str]:
+    def run(self, steps: int, event: str, controller: str, t0: float = 0.0, beside=None) -> list[str]:
         """Close the loop trajectory -> ``controller`` -> plant for ``steps`` steps (the other two
-        controllers get the same inputs); return what went wrong (refused steps)."""
+        controllers, and the controller FMU ``beside`` if given, get the same inputs); return what
+        went wrong (refused steps)."""
         from orchestration import FmuError
 
-        p = self.parts
+        p = dict(self.parts)
+        if beside is not None:
+            p[beside.name] = beside
+        controllers = [n for n in p if n in CONTROLLERS or n == getattr(beside, "name", None)]
         preview = [f"q_ref_preview_{i}" for i in (1, 2, 3)]
         measured = [f"q_meas_{i}" for i in (1, 2, 3)] + [f"qd_meas_{i}" for i in (1, 2, 3)]
         forces = [f"force_{i}" for i in (1, 2, 3)]
         read_reference = p["TrajectoryGenerator"].real_reader(p["TrajectoryGenerator"].value_references(preview))
         read_plant = p["OrthoglidePlant"].real_reader(p["OrthoglidePlant"].value_references(measured))
         write_plant = p["OrthoglidePlant"].real_writer(p["OrthoglidePlant"].value_references(forces))
-        writers = {n: p[n].real_writer(p[n].value_references(preview + measured)) for n in CONTROLLERS}
-        readers = {n: p[n].real_reader(p[n].value_references(forces)) for n in CONTROLLERS}
+        writers = {n: p[n].real_writer(p[n].value_references(preview + measured)) for n in controllers}
+        readers = {n: p[n].real_reader(p[n].value_references(forces)) for n in controllers}
         steppers = [part.stepper() for part in p.values()]
         self.largest_force = 0.0  # largest |Γ_i| the closing controller asked for [N]
         for k in range(steps):
             t = t0 + k * SAMPLE_TIME
             inputs = read_reference() + read_plant()
-            for name in CONTROLLERS:
+            for name in controllers:
                 writers[name](inputs)
             force = readers[controller]()
             self.largest_force = max(self.largest_force, *(abs(f) for f in force))
-            for name in CONTROLLERS:
+            for name in controllers:
                 if name != controller:
                     readers[name]()
             write_plant([BOUNDARY_FORCE, 0.0, 0.0] if event == "boundary" else force)
@@ -210,16 +220,29 @@ class _Set:
 _ALIVE: list = []  # instances of an ``exit`` pattern stay referenced until the interpreter exits
 
 
+def _native_controller(fmus: Path):
+    """The native (C) CtcController of ``<fmus>/native/``, instantiated and initialised."""
+    from orchestration import FmuComponent
+
+    part = FmuComponent("CtcController_native", fmus / "native" / "CtcController.fmu")
+    part.instantiate()
+    part.initialize(0.0)
+    return part
+
+
 def run_fmpy(pattern: Pattern, fmus: Path, steps: int, seed: int) -> dict:
     controller = CONTROLLERS[seed % len(CONTROLLERS)]
     reuse = pattern.event == "reset"  # re-instantiation from the same folder (same library copy)
+    if pattern.native and not (fmus / "native" / "CtcController.fmu").is_file():
+        return {"unavailable": f"no native FMUs in {fmus / 'native'} (orthoglide build --flavour both)"}
     sets = [_Set(fmus, f"_{k}", reuse) for k in range(pattern.sets)]
+    native = _native_controller(fmus) if pattern.native else None
     events = []
     for fmu_set in sets:
         events += fmu_set.initialize(pattern.start, pattern.event)
-    for fmu_set in sets:
-        if pattern.event != "bad-parameter":
-            events += fmu_set.run(steps, pattern.event, controller)
+    for k, fmu_set in enumerate(sets):
+        if pattern.event != "bad-parameter":  # the native FMU's time runs on with the first set only
+            events += fmu_set.run(steps, pattern.event, controller, beside=native if k == 0 else None)
         else:
             events += fmu_set.run(2, pattern.event, controller)  # refused: the plant is not initialised
     if pattern.event == "reset":
@@ -233,7 +256,7 @@ def run_fmpy(pattern: Pattern, fmus: Path, steps: int, seed: int) -> dict:
         for fmu_set in sets:
             fmu_set.free()
     else:
-        _ALIVE.extend(sets)
+        _ALIVE.extend([*sets, native])
     return {"controller": controller, "events": events,
             "largest_force_N": max(getattr(s, "largest_force", 0.0) for s in sets)}
 

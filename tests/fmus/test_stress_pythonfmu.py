@@ -29,9 +29,11 @@ def _harness(tmp_path: Path, fmu_dir: Path, *args: str) -> tuple[subprocess.Comp
     return done, json.loads(report.read_text())
 
 
-def test_every_pattern_without_abort_or_glibc_message(fmu_dir, tmp_path):
-    """40 processes, at least two per pattern (FMPy and the three hosts): none aborts, crashes or
-    prints a glibc heap message under MALLOC_CHECK_=3 and MALLOC_PERTURB_."""
+def test_every_pattern_without_abort_or_glibc_message(fmu_dir, native_fmu_dir, tmp_path):
+    """40 processes, at least two per pattern (FMPy, with a native FMU beside, and the three
+    hosts): none aborts, crashes or prints a glibc heap message under MALLOC_CHECK_=3 and
+    MALLOC_PERTURB_."""
+    assert native_fmu_dir == fmu_dir / "native"  # where the harness looks for the native FMU
     done, report = _harness(tmp_path, fmu_dir, "--processes", "40", "--steps", "200", "--jobs", "2")
     table = report["patterns"]
     assert set(table) == set(stress.PATTERNS)
