@@ -2,6 +2,7 @@
 # System packages of the project:
 #   libtbb12              Intel oneTBB runtime, linked by ecospy's native `ecos` / `proxyfmu` binaries
 #                         (third-party co-simulation hosts, `orthoglide host-run`).
+#   unzip                 ecos unpacks every SSP and FMU by running `unzip` (docs/hosts/ecos.md).
 #   gcc, libc6-dev        the C compiler of the native FMUs (src/native_fmus, native/).
 #   cmake                 FMPy's rebuild of an FMU from its sources (fmpy.build, tests/native).
 #   gcc-mingw-w64-x86-64  mingw-w64 cross compiler of the native FMUs' win64 DLLs.
@@ -16,7 +17,7 @@
 # so that `make test` still runs (the ecos tests then skip and say why).
 set -euo pipefail
 
-PACKAGES=(libtbb12 gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64 g++ patch valgrind)
+PACKAGES=(libtbb12 unzip gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64 g++ patch valgrind)
 if ! "${PYTHON:-python3}" -c 'import os, sys, sysconfig
 sys.exit(not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null; then
     PACKAGES+=(python3-dev)
