@@ -53,7 +53,7 @@ def _check_every_sample_once(out: Path, samples: int) -> None:
 
 
 def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_dir, native_fmu_dir, tmp_path):
-    n = 16
+    n = 60  # long enough (about 2 s on 2 workers) to be interrupted after a few tasks
     expected = _expected_failures(n)
     assert 0 < len(expected) < n // 2  # the seed gives some failures, not too many
     address, _ = dask_processes.scheduler()
@@ -160,14 +160,14 @@ def test_lost_scheduler_exits_1_keeps_finished_samples_and_says_how_to_resume(da
     dask_processes.worker(address, "w1")
     dask_processes.wait_for_workers(address, {"w1"})
     out = tmp_path / "out"
-    run = dask_processes.campaign(_argv(24, fmu_dir, address, out), "lost")
+    run = dask_processes.campaign(_argv(60, fmu_dir, address, out), "lost")
     dask_processes.wait_until(lambda: len(_finished(out)) >= 2, 120, "2 finished tasks")
     dask_processes.kill(scheduler, signal.SIGKILL)
     assert run.wait(timeout=60) == 1
     _, err = dask_processes.output("lost")
     assert "lost the connection to the scheduler" in err and "Traceback" not in err, err
     kept = _finished(out)
-    assert 2 <= len(kept) < 24 - len(_expected_failures(24))
+    assert 2 <= len(kept) < 60 - len(_expected_failures(60))
     assert f"{len(kept)} finished task(s) kept in {out / 'samples'}; resume with:" in err
     assert f"--scheduler {address} --resume" in err
     rows = pd.read_csv(out / "samples.csv")  # the tables hold what finished

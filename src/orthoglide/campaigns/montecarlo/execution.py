@@ -151,22 +151,26 @@ class _Watchdog:
     def __init__(self, client, timeout: float):
         self.client, self.timeout = client, timeout
         self._idle_since: float | None = None
+        self._threads, self._asked = 0, -math.inf
 
     def check(self) -> int:
-        """Raise if the campaign cannot go on; else the number of worker threads."""
+        """Raise if the campaign cannot go on; else the number of worker threads (asked of the
+        scheduler at most every ``_POLL_S`` seconds: each question is a round trip)."""
         if self.client.status not in ("running", "newly-created"):
             raise SchedulerLost(f"lost the connection to the scheduler {self.client.scheduler.address} "
                                 f"(client {self.client.status})")
-        threads = _threads(self.client)
         now = time.perf_counter()
-        if threads:
+        if now - self._asked < _POLL_S:
+            return self._threads
+        self._threads, self._asked = _threads(self.client), now
+        if self._threads:
             self._idle_since = None
         elif self._idle_since is None:
             self._idle_since = now
         elif now - self._idle_since > self.timeout:
             raise ClusterError(f"no worker on the scheduler {self.client.scheduler.address} for "
                                f"{self.timeout:g} s: start workers (`dask worker ADDRESS`) and resume")
-        return threads
+        return self._threads
 
 
 def _outcome(future, watchdog: _Watchdog) -> dict:

@@ -8,12 +8,13 @@ once."""
 from __future__ import annotations
 
 import csv
+import io
 import json
+import math
 import os
 from pathlib import Path
 from typing import Mapping
 
-import pandas as pd
 
 from .config import METRICS, MonteCarloConfig, MonteCarloError
 
@@ -64,6 +65,13 @@ def _labels(task: Mapping) -> dict:
             "noise_seed": task["noise_seed"]}
 
 
+def _cell(value) -> str:
+    """A CSV cell: floats with 17 significant digits (they read back exactly), NaN empty, as pandas."""
+    if isinstance(value, float):
+        return "" if math.isnan(value) else format(value, ".17g")
+    return str(value)
+
+
 def record(samples_dir: Path, task: Mapping, outcome: Mapping) -> None:
     """Write one finished task atomically: ``<key>.csv`` (one row) or ``<key>.failed.json``."""
     from orchestration.results import atomic_write_text
@@ -71,8 +79,12 @@ def record(samples_dir: Path, task: Mapping, outcome: Mapping) -> None:
     key = task_key(task["sample"], task["controller"])
     failed = samples_dir / f"{key}.failed.json"
     if outcome.get("ok"):
-        row = pd.DataFrame([{**_labels(task), **outcome["row"]}])
-        atomic_write_text(samples_dir / f"{key}.csv", row.to_csv(index=False, float_format="%.17g"))
+        row = {**_labels(task), **outcome["row"]}
+        text = io.StringIO()
+        writer = csv.writer(text, lineterminator="\n")
+        writer.writerow(row)
+        writer.writerow(_cell(v) for v in row.values())
+        atomic_write_text(samples_dir / f"{key}.csv", text.getvalue())
         failed.unlink(missing_ok=True)
     else:
         record = {**_labels(task), "stage": outcome.get("stage", "worker"), "error": outcome.get("error", ""),
