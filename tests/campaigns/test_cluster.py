@@ -172,3 +172,18 @@ def test_lost_scheduler_exits_1_keeps_finished_samples_and_says_how_to_resume(da
     assert f"--scheduler {address} --resume" in err
     rows = pd.read_csv(out / "samples.csv")  # the tables hold what finished
     assert sorted(rows["sample"]) == sorted(int(p.name[1:7]) for p in kept)
+
+
+def test_no_worker_left_exits_1_after_the_cluster_timeout(dask_processes, fmu_dir, native_fmu_dir, tmp_path):
+    address, _ = dask_processes.scheduler()
+    only = dask_processes.worker(address, "only")
+    dask_processes.wait_for_workers(address, {"only"})
+    out = tmp_path / "out"
+    argv = [*_argv(60, fmu_dir, address, out)[:-1], "3"]  # --cluster-timeout 3
+    run = dask_processes.campaign(argv, "orphaned")
+    dask_processes.wait_until(lambda: len(_finished(out)) >= 2, 120, "2 finished tasks")
+    dask_processes.kill(only, signal.SIGKILL)
+    assert run.wait(timeout=60) == 1  # not a hang: the tasks had nowhere to run
+    _, err = dask_processes.output("orphaned")
+    assert f"no worker on the scheduler {address} for 3 s" in err and "Traceback" not in err, err
+    assert "resume with:" in err and len(pd.read_csv(out / "samples.csv")) == len(_finished(out)) >= 2

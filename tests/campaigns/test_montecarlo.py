@@ -126,6 +126,13 @@ def cluster():
         cluster.close()
 
 
+def client_run_dirs(cluster):
+    from distributed import Client
+
+    with Client(cluster) as client:
+        return list(client.run(lambda: dict(mc_worker._WORKER_FMU_DIRS)).values())
+
+
 def _mtimes(folder):
     return {p.name: p.stat().st_mtime_ns for p in sorted(folder.glob("*.csv"))}
 
@@ -182,9 +189,20 @@ def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp
     # every worker wrote the FMUs once into its own local directory and loaded them from there
     from distributed import Client
 
+    def fmu_folders(dask_worker):
+        from pathlib import Path
+
+        return {p.name: sorted(f.name for f in p.iterdir())
+                for p in Path(dask_worker.local_directory).glob("orthoglide-fmus-*")}
+
     with Client(cluster) as client:
-        folders = client.run(lambda: dict(mc_worker._WORKER_FMU_DIRS))
+        folders = client.run(fmu_folders)
+        plugins = client.run(lambda dask_worker: sorted(dask_worker.plugins))
     assert len(folders) == 2 and all(len(f) == 1 for f in folders.values())
+    assert all(files == sorted(cfg.fmu_files() + ["manifest.json"]) for f in folders.values()
+               for files in f.values())
+    assert not any(p.startswith("orthoglide-fmus-") for names in plugins.values() for p in names)  # removed
+    assert all(not d for d in client_run_dirs(cluster))  # and forgotten by the tasks' lookup
 
     # an interrupted campaign: one finished task lost, the tables gone; --resume computes only the
     # missing task (and retries the failed ones), the finished files are not touched

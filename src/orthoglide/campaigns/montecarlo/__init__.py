@@ -21,9 +21,9 @@ Execution. One Dask task per (sample, controller) runs its three simulations. By
 127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose
 workers need this package installed: before the campaign every worker's environment (Python,
 library versions, a hash of the package sources) is compared with the client's, and a worker that
-lacks the package or differs is named in the error. The FMU files travel as bytes (scattered once
-to every worker); each worker process writes them to its local directory once and loads its own
-instances from there. The client keeps a bounded number of tasks in flight (a few per worker
+lacks the package or differs is named in the error. The FMU files travel as bytes in a worker plugin
+(:class:`~.worker.FmuBundle`), which the scheduler also hands to workers that join later; each
+worker process writes them to its local directory once and loads its own instances from there. The client keeps a bounded number of tasks in flight (a few per worker
 thread) and writes each finished task to ``DIR/samples/<key>.csv`` (or ``<key>.failed.json``)
 atomically as it arrives: memory does not grow with N, an interrupted campaign (SIGINT, SIGTERM,
 a lost scheduler) keeps what finished, and ``--resume`` skips it. A task never raises: a run that

@@ -1,5 +1,5 @@
 """Running a Monte Carlo campaign on Dask: the tasks, the client (a LocalCluster or an existing
-scheduler), the workers' environment check, the FMU bundle scattered to every worker, a bounded
+scheduler), the workers' environment check, the FMUs installed on every worker (a worker plugin), a bounded
 number of tasks in flight with each result written to disk as it arrives, the watchdog that turns
 a lost scheduler or an empty cluster into an error, and :func:`run_montecarlo`, which ties draws,
 execution, bookkeeping and summary together.
@@ -29,7 +29,7 @@ from .preflight import check_workers
 from .progress import CampaignProgress
 from .store import finished_keys, prepare_out, record, task_key
 from .summary import write_tables
-from .worker import run_task
+from .worker import FmuBundle, run_task
 
 __all__ = ["MonteCarloOutcome", "run_montecarlo"]
 
@@ -199,7 +199,12 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
     expected = describe_environment()
     watchdog = _Watchdog(client, cluster_timeout)
     bundle, digest = _bundle(config)
-    [bundle_future] = client.scatter([bundle], broadcast=True)
+    plugin = f"orthoglide-fmus-{digest[:16]}"
+    try:
+        client.register_plugin(FmuBundle(bundle, digest), name=plugin)
+    except Exception as err:  # a worker could not write the files (disk full, permissions)
+        raise ClusterError(f"could not install the FMUs on the workers: {type(err).__name__}: {err}") from None
+    del bundle
     in_flight: dict = {}
     exhausted, runs, order, last_sample = False, 0, 0, None
     try:
@@ -214,7 +219,7 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 if task["sample"] != last_sample:  # a sample's tasks come one after the other
                     last_sample = task["sample"]
                     progress.expect(last_sample, tasks_of_sample)
-                future = client.submit(run_task, bundle_future, digest, task, expected, pure=False,
+                future = client.submit(run_task, None, digest, task, expected, pure=False,
                                        key=f"montecarlo-{task_key(task['sample'], task['controller'])}-{digest[:8]}"
                                            f"-{uuid.uuid4().hex[:8]}", priority=-order)
                 order += 1
@@ -237,8 +242,13 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 runs += int(outcome.get("runs", 0))
                 progress.task_done(task["sample"], int(outcome.get("runs", 0)), _RUNS_PER_TASK)
     finally:
-        if in_flight and client.status == "running":
-            client.cancel(list(in_flight))
+        if client.status == "running":
+            if in_flight:
+                client.cancel(list(in_flight))
+            try:
+                client.unregister_worker_plugin(plugin)
+            except Exception:  # the files stay in the workers' local directories; nothing to lose
+                pass
         progress.close()
 
 

@@ -1,6 +1,10 @@
 """The worker side of a Monte Carlo campaign: one Dask task runs the three simulations of one
-(sample, controller) and returns its metrics or its failure; it never raises. The FMU files
-arrive as bytes and are written once per worker process."""
+(sample, controller) and returns its metrics or its failure; it never raises.
+
+The FMU files reach the workers in a Dask worker plugin (:class:`FmuBundle`) that holds their
+bytes: the scheduler hands it to every worker, also to one that joins mid-campaign, and its
+``setup`` writes the files once into the worker process' local directory. (Scattered data would be
+lost with the last worker holding it, and every task waiting on it cancelled.)"""
 
 from __future__ import annotations
 
@@ -10,23 +14,36 @@ from pathlib import Path
 from typing import Mapping
 
 import pandas as pd
+from distributed.diagnostics.plugin import WorkerPlugin
 
-__all__ = ["run_task"]
+__all__ = ["run_task", "FmuBundle"]
 
 
 _WORKER_FMU_DIRS: dict[str, str] = {}  # bundle digest -> folder, per worker process
 
 
-def _worker_fmu_dir(bundle: Mapping[str, bytes], digest: str) -> str:
-    """Write the FMU bundle once per worker process (its local directory) and return the folder."""
+class FmuBundle(WorkerPlugin):
+    """Dask worker plugin carrying the campaign's FMU files (name -> bytes) and their digest.
+
+    Registered with ``client.register_plugin(FmuBundle(...), name=...)``; on every worker, present
+    or joining later, :meth:`setup` writes the files into its local directory."""
+
+    def __init__(self, files: Mapping[str, bytes], digest: str):
+        self.files, self.digest = dict(files), digest
+
+    def setup(self, worker) -> None:
+        _worker_fmu_dir(self.files, self.digest, Path(worker.local_directory))
+
+    def teardown(self, worker) -> None:
+        _WORKER_FMU_DIRS.pop(self.digest, None)
+
+
+def _worker_fmu_dir(bundle: Mapping[str, bytes], digest: str, base: Path | None = None) -> str:
+    """Write the FMU bundle once per worker process (under ``base``) and return the folder."""
     cached = _WORKER_FMU_DIRS.get(digest)
     if cached is not None and Path(cached).is_dir():
         return cached
-    try:
-        from distributed import get_worker
-
-        base = Path(get_worker().local_directory)
-    except (ImportError, ValueError):  # not on a Dask worker (called in-process)
+    if base is None:
         import tempfile
 
         base = Path(tempfile.gettempdir())
@@ -55,9 +72,21 @@ def _worker_address() -> str:
         return f"process {os.getpid()}"
 
 
+def _installed_fmu_dir(digest: str) -> str:
+    folder = _WORKER_FMU_DIRS.get(digest)
+    if folder is None or not Path(folder).is_dir():
+        raise RuntimeError(f"the campaign's FMUs ({digest[:16]}) are not on worker {_worker_address()}: "
+                           "its FmuBundle plugin did not run")
+    return folder
+
+
 def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mapping,
              expected_environment: Mapping[str, str] | None = None) -> dict:
     """Worker: the three simulations of one (sample, controller); never raises.
+
+    The FMUs: ``bundle`` (name -> bytes, written once per process), or, with ``bundle`` None and a
+    ``digest``, those the :class:`FmuBundle` plugin of that digest installed, or, without either,
+    the folder ``task["fmu_dir"]`` (in-process use).
 
     ``task`` holds ``sample``, ``controller``, ``parameters`` (plant parameter values),
     ``noise_seed`` and the campaign settings of :class:`MonteCarloConfig`. Returns
@@ -77,7 +106,10 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
             return {"ok": False, "stage": stage, "runs": 0,
                     "error": f"worker {_worker_address()} differs from the client: {differences}"}
         stage = "set-up"
-        fmu_dir = _worker_fmu_dir(bundle, digest) if bundle is not None else task["fmu_dir"]
+        if bundle is not None:
+            fmu_dir = _worker_fmu_dir(bundle, digest)
+        else:
+            fmu_dir = _installed_fmu_dir(digest) if digest is not None else task["fmu_dir"]
         params = {f"plant.{name}": value for name, value in task["parameters"].items()}
         tracking = Scenario(controller=task["controller"], trajectory=task["trajectory"],
                             max_acceleration=task["max_acceleration"], size=task["size"],
