@@ -43,6 +43,7 @@ typedef struct Instance {
     int built;               /* model_initialize succeeded on the current parameters */
     int parameters_changed;  /* a parameter was set since the last build */
     int outputs_stale;       /* an input was set since the last evaluation or step */
+    int step_refused;        /* the last fmi2DoStep was discarded: the model asks to end the run */
     double start_time;
     double time;             /* end of the last completed step (or the start time) */
     char failure[LOG_CAPACITY]; /* why the model cannot step ("" if it can) */
@@ -575,6 +576,7 @@ fmi2Status fmi2Reset(fmi2Component c)
     inst->built = 0;
     inst->parameters_changed = 1;
     inst->outputs_stale = 0;
+    inst->step_refused = 0;
     inst->failure[0] = '\0';
     inst->start_time = inst->time = 0.0;
     return fmi2OK;
@@ -797,10 +799,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (status == MODEL_OK) {
         inst->time = t + h;
         inst->outputs_stale = 0; /* the step committed the outputs of this sample */
+        inst->step_refused = 0;
         return fmi2OK;
     }
     if (status == MODEL_DISCARD) {
-        return fmi2Discard; /* state kept: the host may retry from t */
+        /* state kept at t; the same step would be refused again (e.g. the platform left the
+         * workspace), so fmi2GetBooleanStatus(fmi2Terminated) now answers true: without it a host
+         * such as FMPy's simulate_fmu retries the same step forever (FMI 3 sets terminateSimulation) */
+        inst->step_refused = 1;
+        return fmi2Discard;
     }
     inst->state = STATE_FAILED;
     snprintf(inst->failure, sizeof inst->failure, "%s '%s': a step failed at t = %g s", MODEL_NAME, inst->name, t);
@@ -887,7 +894,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
                       MODEL_NAME, instance_of(c)->name, (int)s);
         return fmi2Discard;
     }
-    *value = fmi2False; /* the model never asks to end the simulation */
+    *value = instance_of(c)->step_refused ? fmi2True : fmi2False; /* see fmi2DoStep */
     return fmi2OK;
 }
 

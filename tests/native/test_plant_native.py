@@ -257,3 +257,27 @@ def test_two_instances_interleaved_and_a_reset_instance_keep_their_own_state(nat
                 rows[key].append(plant.get(PLANT_OUTPUTS))
     assert rows == alone
     assert rows[1] != rows[2]
+
+
+def test_fmpy_simulate_ends_where_the_platform_leaves_the_workspace(native_fmu_dir, tmp_path):
+    """After a refused step the plant answers fmi2Terminated = true, so FMPy's simulate_fmu stops
+    at the last successful time instead of retrying the same step forever (run in a child process
+    with a time-out, so that a regression fails instead of hanging the suite)."""
+    import subprocess
+    import sys
+
+    script = (
+        "import sys\n"
+        "from fmpy import simulate_fmu\n"
+        "r = simulate_fmu(sys.argv[1], stop_time=2.0, step_size=2.5e-3,\n"
+        "                 start_values={'position_noise_variance': 0.0})\n"
+        "print('RESULT', r['time'][-1], r['y'][-1])\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script, str(native_fmu_dir / "OrthoglidePlant.fmu")],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    last_time, last_y = done.stdout.split("RESULT")[-1].split()
+    # free fall with no force leaves the 200 mm cube (lower face y = -0.12678 m) in the step that
+    # ends at 0.295 s, far before 2 s; the last sample is the last state inside the cube
+    assert float(last_time) == pytest.approx(0.2925, abs=1e-12)
+    assert -0.12678 <= float(last_y) < -0.12
