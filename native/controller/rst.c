@@ -19,8 +19,8 @@ int rst_check(const rst_design *d, char *msg, size_t size)
             return -1;
         }
         if (counts[k] > RST_MAX_COEFFS) {
-            snprintf(msg, size, "%s has %d coefficients; the native controller accepts at most %d",
-                     names[k], counts[k], RST_MAX_COEFFS);
+            snprintf(msg, size, "%s has more than %d coefficients, the most the controller FMUs accept",
+                     names[k], RST_MAX_COEFFS);
             return -1;
         }
         for (i = 0; i < counts[k]; i++)

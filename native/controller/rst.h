@@ -13,7 +13,7 @@
 
 #include <stddef.h>
 
-#define RST_MAX_COEFFS 64          /* largest len(R), len(S), len(T) accepted */
+#define RST_MAX_COEFFS 128         /* largest len(R), len(S), len(T) accepted (= orthoglide_control.rst.MAX_COEFFICIENTS) */
 #define RST_MAX_PREVIEW 100        /* largest preview_steps (the FMU parameter's max) */
 #define RST_MAX_REF (RST_MAX_PREVIEW + RST_MAX_COEFFS)
 

@@ -222,7 +222,7 @@ static int number_array(parser *ps, const char *name, double *out, int max, int 
         if (number(ps, &x))
             return -1;
         if (n >= max) {
-            snprintf(ps->msg, ps->size, "%s has more than %d coefficients, the most the native controller accepts",
+            snprintf(ps->msg, ps->size, "%s has more than %d coefficients, the most the controller FMUs accept",
                      name, max);
             return -1;
         }

@@ -21,7 +21,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
-__all__ = ["RstController", "RstFilter"]
+__all__ = ["RstController", "RstFilter", "MAX_COEFFICIENTS"]
+
+#: Most coefficients an R, S or T polynomial may have: the native controller FMUs hold the law in
+#: fixed-size arrays (``RST_MAX_COEFFS`` in native/controller/rst.h, checked equal by a test), so both
+#: flavours accept the same designs. Every design ``orthoglide design`` can make fits (N2 <= 100,
+#: deg D <= 24, deg N <= 100).
+MAX_COEFFICIENTS = 128
 
 
 def _coefficients(name: str, values: Sequence[float]) -> tuple[float, ...]:
@@ -32,6 +38,8 @@ def _coefficients(name: str, values: Sequence[float]) -> tuple[float, ...]:
         raise ValueError(f"{name} must be a sequence of real numbers, got {values!r}") from exc
     if not coeffs:
         raise ValueError(f"{name} must have at least one coefficient, got an empty sequence")
+    if len(coeffs) > MAX_COEFFICIENTS:
+        raise ValueError(f"{name} has more than {MAX_COEFFICIENTS} coefficients, the most the controller FMUs accept")
     for i, c in enumerate(coeffs):
         if not math.isfinite(c):
             raise ValueError(f"{name}[{i}] must be finite, got {c!r}")

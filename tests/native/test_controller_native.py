@@ -105,6 +105,26 @@ def test_user_design_from_rst_file(twins, tmp_path):
     assert np.abs(native - builtin).max() > 1.0  # the file's design was used
 
 
+def test_coefficient_limit_is_the_same_in_both_flavours():
+    from pathlib import Path
+
+    from orthoglide_control.rst import MAX_COEFFICIENTS
+
+    header = (Path(__file__).resolve().parents[2] / "native" / "controller" / "rst.h").read_text()
+    assert f"#define RST_MAX_COEFFS {MAX_COEFFICIENTS} " in header
+
+
+def test_longest_design_the_design_command_makes_runs_in_both_flavours(tmp_path, fmu_dir, native_fmu_dir):
+    # GPC with N2 = 100 (the largest horizon `orthoglide design` accepts): T has 100 coefficients
+    rst = design("gpc", N2=100)
+    assert len(rst.T) == 100
+    path = tmp_path / "gpc_n2_100.json"
+    path.write_text(rst.to_json())
+    parameters = {"rst_file": str(path), "preview_steps": 100}
+    python, native = (drive(folder / "GpcController.fmu", 200, parameters) for folder in (fmu_dir, native_fmu_dir))
+    assert relative_difference(native, python) <= 1e-12
+
+
 def refusal_messages(twins, parameters, step=True):
     messages = []
     for fmu in twins:
@@ -154,7 +174,8 @@ def test_unstable_user_design_is_refused_with_the_python_message(twins, tmp_path
 @pytest.mark.parametrize("text", ['{"R": [1.0], "S": [0.0], "T": [1.0], "Te": 0.0025}',
                                   '{"R": [1.0], "S": [1.0], "T": [], "Te": 0.0025}',
                                   '{"R": [1.0], "S": [1.0], "T": [1.0]}',
-                                  '{"R": [1.0], "S": [1.0], "T": [1.0], "Te": 0.0025, "T_lead": -1}'])
+                                  '{"R": [1.0], "S": [1.0], "T": [1.0], "Te": 0.0025, "T_lead": -1}',
+                                  '{"R": [1.0], "S": [1.0], "T": [' + ", ".join(["0.0"] * 129) + '], "Te": 0.0025}'])
 def test_invalid_user_design_is_refused_with_the_python_message(twins, tmp_path, text):
     path = tmp_path / "bad.json"
     path.write_text(text)

@@ -74,8 +74,8 @@ def add_design_parser(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--Nu", type=integer("--Nu", 1, _MAX_HORIZON),
                    help=f"GPC control horizon [samples], <= {_MAX_HORIZON}; default {_DEF['Nu']}")
     g.add_argument("--lam", type=number("--lam", low=0.0), help=f"GPC control weighting λ [m²/(m/s²)²]; default {_DEF['lam']}")
-    g.add_argument("--deg-N", type=integer("--deg-N", 0), help=f"RGPC degree of the Youla numerator N; default {_DEF['deg_N']}")
-    g.add_argument("--deg-D", type=integer("--deg-D", 0), help=f"RGPC degree of the fixed denominator D; default {_DEF['deg_D']}")
+    g.add_argument("--deg-N", type=integer("--deg-N", 0, 100), help=f"RGPC degree of the Youla numerator N; default {_DEF['deg_N']}")
+    g.add_argument("--deg-D", type=integer("--deg-D", 0, 24), help=f"RGPC degree of the fixed denominator D; default {_DEF['deg_D']}")
     g.add_argument("--D-pole", type=_pole, help=f"RGPC pole of D = (1 - p z⁻¹)^deg_D [-], in (-1, 1); default {_DEF['D_pole']}")
     g.add_argument("--noise-bound", type=number("--noise-bound", low=0.0, strict=True),
                    help="RGPC bound on |u| for the u/b noise response [m/s²]; default 4.5 (9.0 with delay 1)")
