@@ -201,7 +201,8 @@ def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp
     assert len(folders) == 2 and all(len(f) == 1 for f in folders.values())
     assert all(files == sorted(cfg.fmu_files() + ["manifest.json"]) for f in folders.values()
                for files in f.values())
-    assert not any(p.startswith("orthoglide-fmus-") for names in plugins.values() for p in names)  # removed
+    # the plugin is removed after the campaign
+    assert not any(p.startswith("orthoglide-fmus-") for names in plugins.values() for p in names)
     assert all(not d for d in client_run_dirs(cluster))  # and forgotten by the tasks' lookup
 
     # an interrupted campaign: one finished task lost, the tables gone; --resume computes only the

@@ -138,9 +138,9 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
         ranges.update(parse_range(text) for text in (getattr(args, "ranges", None) or ()))
         config = MonteCarloConfig(samples=args.samples, controllers=tuple(args.controllers or CONTROLLER_FMUS),
                                   trajectory=args.trajectory, max_acceleration=args.max_acceleration,
-                                  seed=args.seed, fmu_dir=flavour_dir(getattr(args, "fmus", "fmus"),
-                                                                      getattr(args, "flavour", None) or MONTECARLO_FLAVOUR),
-                                  ranges=ranges)
+                                  seed=args.seed, ranges=ranges,
+                                  fmu_dir=flavour_dir(getattr(args, "fmus", "fmus"),
+                                                      getattr(args, "flavour", None) or MONTECARLO_FLAVOUR))
         if args.scheduler is not None and args.workers is not None:
             print("orthoglide campaign: note: --workers is ignored with --scheduler", file=sys.stderr)
         with _signals_interrupt():

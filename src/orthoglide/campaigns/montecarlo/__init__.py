@@ -18,18 +18,18 @@ not on N, so a campaign of 100 samples begins with the 10 of a campaign of 10.
 
 Execution. One Dask task per (sample, controller) runs its three simulations. By default a
 :class:`distributed.LocalCluster` over the machine's cores (processes, one thread each, on
-127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose
-workers need this package installed: before the campaign every worker's environment (Python,
-library versions, a hash of the package sources) is compared with the client's, and a worker that
-lacks the package or differs is named in the error. The FMU files travel as bytes in a worker plugin
+127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose workers
+need this package installed: before the campaign every worker's environment (Python, library
+versions, a hash of the package sources) is compared with the client's, and a worker that lacks the
+package or differs is named in the error. The FMU files travel as bytes in a worker plugin
 (:class:`~.worker.FmuBundle`), which the scheduler also hands to workers that join later; each
-worker process writes them to its local directory once and loads its own instances from there. The client keeps a bounded number of tasks in flight (a few per worker
-thread) and writes each finished task to ``DIR/samples/<key>.csv`` (or ``<key>.failed.json``)
-atomically as it arrives: memory does not grow with N, an interrupted campaign (SIGINT, SIGTERM,
-a lost scheduler) keeps what finished, and ``--resume`` skips it. A task never raises: a run that
-fails (an FMU error, a bad parameter) comes back as a failure with the sample's parameters; a task
-whose workers died (``KilledWorker``) is recorded the same way. Progress on stderr: samples done,
-runs per second, estimated time left.
+worker process writes them to its local directory once and loads its own instances from there. The
+client keeps a bounded number of tasks in flight (a few per worker thread) and writes each finished
+task to ``DIR/samples/<key>.csv`` (or ``<key>.failed.json``) atomically as it arrives: memory does
+not grow with N, an interrupted campaign (SIGINT, SIGTERM, a lost scheduler) keeps what finished,
+and ``--resume`` skips it. A task never raises: a run that fails (an FMU error, a bad parameter)
+comes back as a failure with the sample's parameters; a task whose workers died (``KilledWorker``)
+is recorded the same way. Progress on stderr: samples done, runs per second, estimated time left.
 
 Outputs in DIR: ``samples.csv`` (one row per sample x controller: the drawn parameters and the
 metrics), ``failures.csv``, ``summary.csv`` (per controller and metric: median, 5th and 95th

@@ -58,7 +58,8 @@ class CampaignProgress:
             from tqdm import tqdm
 
             self._bar = tqdm(total=samples, initial=done_samples, desc="montecarlo", unit="sample",
-                             file=sys.stderr, bar_format="{desc}: {n}/{total} samples |{bar}| {postfix}")
+                             file=sys.stderr,  # tqdm puts ", " before the postfix
+                             bar_format="{desc}: {n}/{total} samples |{bar}|{postfix}")
 
     def expect(self, sample: int, tasks: int) -> None:
         """Sample ``sample`` has ``tasks`` tasks to run in this call."""
