@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import simulate_loop
+from loop_simulation import simulate_loop
 from orthoglide_control.templates import (INSIDE_TOLERANCE, check_templates, templates_of, ub_noise_response,
                                           yd_step_response)
 

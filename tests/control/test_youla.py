@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import simulate_loop
+from loop_simulation import simulate_loop
 from orthoglide_control.analysis import (characteristic_polynomial, closed_loop_poles, frequency_response,
                                          noise_to_control_nyquist)
 from orthoglide_control.gpc import carima_double_integrator, gpc_rst

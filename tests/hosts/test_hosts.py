@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import CONTROLLERS, require_host, short_scenario
+from host_scenarios import CONTROLLERS, require_host, short_scenario
 from orthoglide.analysis.compare import compare_files
 from orthoglide.interop.hosts import HostError, run_host
 from orthoglide.interop.ssp import export_ssp

@@ -9,7 +9,7 @@ import os
 
 import pytest
 
-from conftest import CONTROLLERS, require_host, short_scenario
+from host_scenarios import CONTROLLERS, require_host, short_scenario
 from orthoglide.analysis.compare import compare_files
 from orthoglide.interop.hosts import HostError, run_host
 from orthoglide.interop.hosts.common import clean_environment

@@ -9,7 +9,7 @@ import zipfile
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-from conftest import short_scenario
+from host_scenarios import short_scenario
 from orthoglide.simulation.scenarios import build_system
 from orthoglide.interop.ssp import HOSTS, SspError, export_ssp, read_ssp
 
