@@ -10,10 +10,14 @@ FMI 3 are both "real" here (:data:`REAL_TYPES`), an Integer and an Int32 both "i
 from __future__ import annotations
 
 import atexit
+import multiprocessing.util
+import os
 import shutil
+import tempfile
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
+import fmpy
 from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
@@ -76,16 +80,57 @@ def _remove_extracted() -> None:
 
 
 atexit.register(_remove_extracted)
+# worker processes of a multiprocessing pool end with os._exit, which skips atexit: multiprocessing
+# runs its own finalizers there (util._exit_function)
+multiprocessing.util.Finalize(None, _remove_extracted, exitpriority=10)
+
+
+#: Binary folders of this platform (FMI 2 and FMI 3 names): those of other platforms are not unzipped
+_PLATFORM_BINARIES = (f"binaries/{fmpy.platform}/", f"binaries/{fmpy.platform_tuple}/")
+
+
+def _needed_to_run(name: str) -> bool:
+    """What an importer needs to run an FMU here: its modelDescription, this platform's binary and
+    its resources. sources/, documentation/ and other platforms' binaries are left in the archive
+    (a native FMU carries about 0.5 MB of them; unzipping and removing them was most of a short run)."""
+    return name == "modelDescription.xml" or name.startswith(("resources/", *_PLATFORM_BINARIES))
+
+
+def _unzip_root() -> str | None:
+    """Folder to unzip FMUs into: ``$ORTHOGLIDE_UNZIP_DIR`` if set; the system's temporary folder
+    (None) if ``$TMPDIR`` is set, since the user chose it; else ``/dev/shm`` where it is a writable
+    memory file system that allows executing (a binary is loaded from there); else None. Creating
+    and removing the few folders of an extraction cost about 5 ms each on this VM's disk and 0.04 ms
+    in memory: most of a short native run."""
+    chosen = os.environ.get("ORTHOGLIDE_UNZIP_DIR")
+    if chosen:
+        return chosen
+    if os.environ.get("TMPDIR"):
+        return None
+    shm = "/dev/shm"
+    try:
+        flags = os.statvfs(shm).f_flag
+    except OSError:
+        return None
+    return shm if not flags & (os.ST_NOEXEC | os.ST_RDONLY) and os.access(shm, os.W_OK | os.X_OK) else None
+
+
+def _unzip(path: Path, root: str | None) -> str:
+    return extract(str(path), unzipdir=tempfile.mkdtemp(prefix="fmu_", dir=root), include=_needed_to_run)
 
 
 def _extract(path: Path, reuse: bool) -> str:
-    """Unzip the FMU; with ``reuse`` once per file version and process (removed at exit)."""
+    """Unzip the FMU; with ``reuse`` once per file version and process (removed at exit).
+
+    A single use goes to :func:`_unzip_root` (removed when the component closes); a reused copy to
+    the system's temporary folder, since a worker that is killed leaves it behind and memory is not
+    the place for that."""
     if not reuse:
-        return extract(str(path))
+        return _unzip(path, _unzip_root())
     stat = path.stat()
     key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
     if key not in _extracted:
-        _extracted[key] = extract(str(path))
+        _extracted[key] = _unzip(path, None)
     return _extracted[key]
 
 

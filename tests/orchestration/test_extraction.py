@@ -1,0 +1,54 @@
+"""Where and what the master unzips: only what running needs (modelDescription, this platform's
+binary, resources), into the chosen folder, removed when the component closes."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import fmpy
+import pytest
+
+import orchestration.component as component
+from orchestration import FmuComponent
+
+
+def _files(folder: str) -> set[str]:
+    return {str(p.relative_to(folder)) for p in Path(folder).rglob("*") if p.is_file()}
+
+
+def test_only_what_running_needs_is_unzipped_and_removed_on_close(native_fmu_dir, tmp_path, monkeypatch):
+    monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
+    with FmuComponent("plant", native_fmu_dir / "OrthoglidePlant.fmu") as plant:
+        folder = plant._unzip_dir
+        assert Path(folder).parent == tmp_path
+        files = _files(folder)
+        assert files == {"modelDescription.xml", f"binaries/{fmpy.platform}/OrthoglidePlant.so",
+                         "resources/orthoglide_build.json"}  # no sources/, no other platforms
+        plant.instantiate()
+        plant.initialize(0.0)
+        plant.do_step(0.0, 2.5e-3)  # the binary loaded from there runs
+    assert not Path(folder).exists()
+
+
+def test_pythonfmu_resources_are_unzipped(fmu_dir, tmp_path, monkeypatch):
+    monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
+    with FmuComponent("plant", fmu_dir / "OrthoglidePlant.fmu") as plant:
+        files = _files(plant._unzip_dir)
+        assert "resources/OrthoglidePlant.py" in files
+        assert all(f.startswith(("resources/", f"binaries/{fmpy.platform}/")) or f == "modelDescription.xml"
+                   for f in files)
+
+
+def test_unzip_root_honours_the_users_choice(monkeypatch, tmp_path):
+    monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
+    assert component._unzip_root() == str(tmp_path)
+    monkeypatch.delenv("ORTHOGLIDE_UNZIP_DIR")
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    assert component._unzip_root() is None  # the system's temporary folder, i.e. $TMPDIR
+    monkeypatch.delenv("TMPDIR")
+    root = component._unzip_root()
+    if os.path.isdir("/dev/shm") and not os.statvfs("/dev/shm").f_flag & (os.ST_NOEXEC | os.ST_RDONLY):
+        assert root == "/dev/shm"
+    else:
+        assert root is None
