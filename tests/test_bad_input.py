@@ -110,6 +110,12 @@ CASES = [
     ("output folder not writable (campaign)", ["campaign", "paper", "--out", "{d}/a_file/paper"], 2,
      "is not writable: a file is in the way"),
     ("campaign jobs zero", ["campaign", "paper", "--jobs", "0", "--out", "{d}/c0"], 2, "--jobs = 0 must be an integer >= 1"),
+    ("Monte Carlo figure beyond the trajectory FMU's range", ["campaign", "montecarlo", "--samples", "2",
+     "--max-acceleration", "1e9", "--out", "{d}/mc1"], 2,
+     "--max-acceleration = 1000000000.0 m/s2 is outside the trajectory FMU's allowed range [0.001, 100] m/s2"),
+    ("Monte Carlo figure beyond the force limit", ["campaign", "montecarlo", "--samples", "2",
+     "--max-acceleration", "90", "--out", "{d}/mc2"], 2,
+     "needs an actuator force of 1211 N (axis 1, t = 0.119961 s), beyond force_limit = 400 N"),
     ("campaign without built FMUs", ["campaign", "paper", "--quick", "--fmus", "{d}/nofmus", "--out", "{d}/c1"], 2,
      "OrthoglidePlant.fmu, CtcController.fmu, GpcController.fmu, RgpcController.fmu not found in"),
     # --param values are converted to the FMI type the FMU declares, before any FMU is instantiated

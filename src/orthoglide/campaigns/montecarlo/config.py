@@ -126,6 +126,32 @@ class MonteCarloConfig:
         for file in self.fmu_files():
             if not (folder / file).is_file():
                 raise MonteCarloError(f"{folder / file} not found: run `orthoglide build` (or `make fmus`) first")
+        self._check_figure(folder / "TrajectoryGenerator.fmu")
+
+    def _check_figure(self, trajectory_fmu: Path) -> None:
+        """Refuse, before any run, a figure that the trajectory FMU would refuse in every sample: the
+        same check (orthoglide_model.trajectories.check_feasible on the nominal robot, at the FMU's
+        default force_limit [N] and sample time [s], as its modelDescription declares them)."""
+        from orchestration.model_descriptions import model_description
+        from orthoglide_model.parameters import RobotParameters
+        from orthoglide_model.trajectories import check_feasible
+
+        from ...simulation.scenarios import Scenario, reference_trajectory
+
+        declared = {v.name: v for v in model_description(trajectory_fmu).modelVariables}
+        for name in ("max_acceleration", "size"):
+            low, high, value = float(declared[name].min), float(declared[name].max), getattr(self, name)
+            if not low <= value <= high:
+                raise MonteCarloError(f"--{name.replace('_', '-')} = {value!r} {declared[name].unit} is outside the "
+                                      f"trajectory FMU's allowed range [{low:g}, {high:g}] {declared[name].unit}")
+        start = {name: float(declared[name].start) for name in ("force_limit", "sample_time")}
+        scenario = Scenario(trajectory=self.trajectory, max_acceleration=self.max_acceleration, size=self.size)
+        try:
+            check_feasible(reference_trajectory(scenario), RobotParameters(), start["force_limit"],
+                           sample_time=start["sample_time"])
+        except ValueError as err:
+            raise MonteCarloError(f"the {self.trajectory} at --max-acceleration {self.max_acceleration:g} m/s² "
+                                  f"and --size {self.size:g} m cannot run: {err}") from None
 
     def fmu_files(self) -> list[str]:
         """The FMU file names a campaign needs (trajectory, plant, chosen controllers)."""
