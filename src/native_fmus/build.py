@@ -88,7 +88,8 @@ or with FMPy from the unzipped FMU: fmpy.build.build_platform_binary(<unzipped f
 (CMake; it compiles the <SourceFiles> of modelDescription.xml).
 
 Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
-contract between the model (model.c, model_state.h) and the FMI 2 layer (fmi2_layer.c); the
+contract between the model (model.c, model_state.h) and the FMI 2 layer (fmi2_layer.c, over
+the version-independent instance of fmi_instance.c); the
 fmi2*.h headers are the FMI 2.0 standard headers (Modelica Association, 2-clause BSD) as shipped
 with FMPy. C files: {', '.join(c_files)}.
 """

@@ -165,7 +165,8 @@ x86_64-windows (mingw-w64 cross compiler, or natively with MinGW):
 
 buildDescription.xml lists the same files for tools that build FMUs from source.
 Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
-contract between the model (model.c, model_state.h) and the FMI 3 layer (fmi3_layer.c); the
+contract between the model (model.c, model_state.h) and the FMI 3 layer (fmi3_layer.c, over
+the version-independent instance of fmi_instance.c); the
 fmi3*.h headers are the FMI 3.0 standard headers (Modelica Association, 2-clause BSD) as shipped
 with FMPy. C files: {', '.join(c_files)}.
 """
