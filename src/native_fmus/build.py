@@ -137,19 +137,26 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
             interface, token, c_files, generation_tool="orthoglide-fmi native_fmus (C99)"))
         dest.mkdir(parents=True, exist_ok=True)
         fmu = dest / f"{identifier}.fmu"
-        partial = dest / f".{identifier}.fmu.partial"
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-            for path in sorted(root.rglob("*")):
-                if path.is_file():
-                    archive.write(path, path.relative_to(root).as_posix())
-        from fmpy.validation import validate_fmu
-
-        problems = validate_fmu(str(partial))
-        if problems:
-            partial.unlink()
-            raise NativeBuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))
-        partial.replace(fmu)
+        pack_validated(root, fmu)
     return fmu
+
+
+def pack_validated(root: Path, fmu: Path, what: str = "") -> None:
+    """Zip the staged FMU folder ``root`` into ``fmu``, which is replaced only once fmpy's
+    validation reports nothing (a failed build leaves the previous FMU in place); ``what`` names
+    the variant in the error (e.g. " (FMI 3)")."""
+    from fmpy.validation import validate_fmu
+
+    partial = fmu.with_name(f".{fmu.name}.partial")
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+        for path in sorted(root.rglob("*")):
+            if path.is_file():
+                archive.write(path, path.relative_to(root).as_posix())
+    problems = validate_fmu(str(partial))
+    if problems:
+        partial.unlink()
+        raise NativeBuildError(f"{fmu.name}{what} does not validate:\n" + "\n".join(problems))
+    partial.replace(fmu)
 
 
 def build_native_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str | None = None,

@@ -23,12 +23,12 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
-import zipfile
 from pathlib import Path
 from typing import Callable, Iterable
 from xml.etree import ElementTree as ET
 
-from .build import BUILD_INFO_FILE, NativeBuildError, _fmi_header_dir, _model_files, native_source_hash
+from .build import (BUILD_INFO_FILE, NativeBuildError, _fmi_header_dir, _model_files, native_source_hash,
+                    pack_validated)
 from .compiler import COMMON_FLAGS, MINGW, compile_linux64, compile_win64
 from .interface import Interface, new_token, read_interface, variables_header
 from .models import NATIVE_MODELS, NativeModel
@@ -188,22 +188,6 @@ def _stage_sources(model: NativeModel, interface: Interface, token: str, python_
     return c_files
 
 
-def _pack(root: Path, fmu: Path) -> None:
-    """Zip ``root`` into ``fmu`` after fmpy's validation reports nothing."""
-    from fmpy.validation import validate_fmu
-
-    partial = fmu.with_name(f".{fmu.name}.partial")
-    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-        for path in sorted(root.rglob("*")):
-            if path.is_file():
-                archive.write(path, path.relative_to(root).as_posix())
-    problems = validate_fmu(str(partial))
-    if problems:
-        partial.unlink()
-        raise NativeBuildError(f"{fmu.name} (FMI 3) does not validate:\n" + "\n".join(problems))
-    partial.replace(fmu)
-
-
 def build_native_fmi3_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_hash: str,
                           win64: bool = True) -> Path:
     """Build the FMI 3.0 FMU ``dest/<id>.fmu`` from the twin ``python_fmu``; returns its path."""
@@ -231,7 +215,7 @@ def build_native_fmi3_fmu(model: NativeModel, python_fmu: Path, dest: Path, nati
             interface, token, generation_tool="orthoglide-fmi native_fmus (C99, FMI 3.0 layer)"))
         dest.mkdir(parents=True, exist_ok=True)
         fmu = dest / f"{identifier}.fmu"
-        _pack(root, fmu)
+        pack_validated(root, fmu, " (FMI 3)")
     return fmu
 
 
