@@ -6,8 +6,9 @@ model or controller packages, so a foreign FMU is driven exactly like ours.
 
 from .component import FmuComponent, FmuError
 from .master import EXCHANGES, Master, SimulationResult, simulate
+from .pool import ComponentPool
 from .results import write_result
 from .system import ComponentSpec, Connection, SpecError, SystemSpec
 
-__all__ = ["FmuComponent", "FmuError", "Master", "SimulationResult", "simulate", "EXCHANGES",
+__all__ = ["FmuComponent", "FmuError", "ComponentPool", "Master", "SimulationResult", "simulate", "EXCHANGES",
            "write_result", "ComponentSpec", "Connection", "SpecError", "SystemSpec"]

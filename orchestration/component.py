@@ -179,6 +179,7 @@ class FmuComponent:
         self._callbacks = self._make_callbacks()
         self._instantiated = False
         self._initialized = False
+        self._loaded = True  # FMPy loaded the library; close() unloads it once
 
     # -- variables -----------------------------------------------------------------------------
     def variable(self, name: str):
@@ -232,6 +233,8 @@ class FmuComponent:
             raise FmuError(self.name, call, self.time, repr(err), self.log) from err
 
     def instantiate(self, logging_on: bool = True) -> None:
+        if not self._loaded:
+            raise FmuError(self.name, self._calls["instantiate"], self.time, "the component is closed")
         if self.fmi_major == 3:
             # (visible, loggingOn, eventModeUsed, earlyReturnAllowed, logMessage)
             self._call(self._calls["instantiate"], self._slave.instantiate, False, logging_on, False, False,
@@ -366,6 +369,31 @@ class FmuComponent:
         self._call(self._calls["reset"], self._slave.reset)
         self._initialized = False
 
+    def release(self) -> None:
+        """Terminate (if initialised) and free the instance, but keep the library loaded and its
+        files, for a fresh :meth:`instantiate` (:class:`~orchestration.pool.ComponentPool`).
+
+        FMPy's ``freeInstance`` also unloads the library; here only ``fmi2FreeInstance`` /
+        ``fmi3FreeInstance`` is called. Never raises, like :meth:`close`.
+        """
+        if not self._reuse:
+            raise ValueError(f"{self.name}: release() needs reuse_extraction=True (its files are removed "
+                             "with the instance otherwise); use close()")
+        try:
+            if self._initialized:
+                try:
+                    self._slave.terminate()
+                except Exception:
+                    pass
+            if self._instantiated:
+                free = self._slave.fmi3FreeInstance if self.fmi_major == 3 else self._slave.fmi2FreeInstance
+                try:
+                    free(self._slave.component)
+                except Exception:
+                    pass
+        finally:
+            self._initialized = self._instantiated = False
+
     def close(self) -> None:
         """Terminate (if initialised) and free the instance, then remove the extracted files.
 
@@ -382,8 +410,13 @@ class FmuComponent:
                     self._slave.freeInstance()
                 except Exception:
                     pass
+            elif self._loaded:  # never instantiated, or its instance went in release(): unload the library
+                try:
+                    self._slave.freeLibrary()
+                except Exception:
+                    pass
         finally:
-            self._initialized = self._instantiated = False
+            self._initialized = self._instantiated = self._loaded = False
             if not self._reuse:
                 shutil.rmtree(self._unzip_dir, ignore_errors=True)
 

@@ -24,6 +24,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .component import REAL_TYPES, FmuComponent, FmuError
+from .pool import ComponentPool
 from .results import Recorder, write_result
 from .system import SpecError, SystemSpec
 
@@ -90,10 +91,13 @@ class Master:
         Data exchange at each communication point (module docstring).
     reuse_extraction : bool
         Unzip each FMU once per process and reuse it over runs (:class:`FmuComponent`).
+    pool : ComponentPool, optional
+        Take the loaded FMUs from this pool and give them back after the run (a campaign's many
+        runs in one process load each FMU once; every run still gets fresh instances).
     """
 
     def __init__(self, spec: SystemSpec, step_size: float, exchange: str = "ordered",
-                 reuse_extraction: bool = False):
+                 reuse_extraction: bool = False, pool: ComponentPool | None = None):
         if not (isinstance(step_size, (int, float)) and math.isfinite(step_size) and step_size > 0):
             raise ValueError(f"step_size = {step_size!r} s must be a finite number > 0")
         if exchange not in EXCHANGES:
@@ -102,6 +106,7 @@ class Master:
         self.step_size = float(step_size)
         self.exchange = exchange
         self.reuse_extraction = reuse_extraction
+        self.pool = pool
         self.warnings: list[str] = []
 
     # -- set-up --------------------------------------------------------------------------------
@@ -109,12 +114,19 @@ class Master:
         components = {}
         try:
             for c in self.spec.components:
-                components[c.name] = FmuComponent(c.name, c.path, self.reuse_extraction)
+                components[c.name] = (self.pool.acquire(c.name, c.path) if self.pool is not None
+                                      else FmuComponent(c.name, c.path, self.reuse_extraction))
         except BaseException:
-            for comp in components.values():
-                comp.close()
+            self._unload(components, reusable=False)
             raise
         return components
+
+    def _unload(self, components, reusable: bool) -> None:
+        for comp in components.values():
+            if self.pool is not None:
+                self.pool.give_back(comp, reusable)
+            else:
+                comp.close()
 
     def _check_connections(self, components) -> None:
         for con in self.spec.connections:
@@ -218,9 +230,8 @@ class Master:
             except (FmuError, KeyboardInterrupt) as err:
                 result.error = err
             result.data = recorder.data
-        finally:
-            for comp in components.values():
-                comp.close()
+        finally:  # a pooled FMU whose run failed is closed, not reused
+            self._unload(components, reusable=result is not None and result.error is None)
         return result
 
     def _initialize(self, ports, start_time, stop_time) -> None:

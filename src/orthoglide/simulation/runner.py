@@ -10,7 +10,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
-from orchestration import FmuError, Master, SimulationResult
+from orchestration import ComponentPool, FmuError, Master, SimulationResult
 from orchestration.results import ensure_writable_folder
 
 from .scenarios import SAMPLE_TIME, Scenario, build_system
@@ -46,8 +46,9 @@ def provenance(spec, fmu_dir: str) -> dict:
 
 def run_scenario(scenario: Scenario, out: str | Path | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 reuse_extraction: bool = False) -> SimulationResult:
+                 reuse_extraction: bool = False, pool: ComponentPool | None = None) -> SimulationResult:
     """Simulate ``scenario``; write ``out`` (CSV) and ``out.json`` if given, also on failure.
+    ``pool``: take the loaded FMUs from it and give them back (:class:`~orchestration.ComponentPool`).
 
     Raises
     ------
@@ -58,12 +59,13 @@ def run_scenario(scenario: Scenario, out: str | Path | None = None,
     sidecar = {"scenario": {k: (dict(v) if k == "params" else v) for k, v in asdict(scenario).items()},
                "seed": scenario.seed}
     return run_system(spec, stop, SAMPLE_TIME, scenario.exchange, out, progress, sidecar,
-                      fmu_dir=scenario.fmu_dir, reuse_extraction=reuse_extraction)
+                      fmu_dir=scenario.fmu_dir, reuse_extraction=reuse_extraction, pool=pool)
 
 
 def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", out: str | Path | None = None,
                progress: Callable[[int, int], None] | None = None, sidecar: dict | None = None,
-               fmu_dir: str = "fmus", reuse_extraction: bool = False) -> SimulationResult:
+               fmu_dir: str = "fmus", reuse_extraction: bool = False,
+               pool: ComponentPool | None = None) -> SimulationResult:
     """Simulate a :class:`~orchestration.SystemSpec`; write ``out`` (and ``out.json``) also on failure.
 
     Raises
@@ -77,7 +79,7 @@ def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", o
     if out is not None:
         ensure_writable_folder(Path(out).parent)
     try:
-        result = Master(spec, step_size, exchange, reuse_extraction).run(stop, progress=progress)
+        result = Master(spec, step_size, exchange, reuse_extraction, pool).run(stop, progress=progress)
     except FmuError as err:  # an FMU that cannot even be loaded: nothing was simulated, a usage error
         raise RunRejected(str(err)) from None
     if out is not None:

@@ -20,6 +20,17 @@ __all__ = ["run_task", "FmuBundle"]
 
 
 _WORKER_FMU_DIRS: dict[str, str] = {}  # bundle digest -> folder, per worker process
+_POOL = None  # the worker process' loaded FMUs (orchestration.ComponentPool), made on first use
+
+
+def _pool():
+    """The loaded FMUs of this worker process: each FMU is loaded once, every run instantiates it afresh."""
+    global _POOL
+    if _POOL is None:
+        from orchestration import ComponentPool
+
+        _POOL = ComponentPool()
+    return _POOL
 
 
 class FmuBundle(WorkerPlugin):
@@ -123,7 +134,7 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
                                 ("tracking without noise", tracking.replace(noise_variance=0.0)),
                                 ("load step", load)):
             runs += 1
-            results[stage] = _frame(run_scenario(scenario, reuse_extraction=True))
+            results[stage] = _frame(run_scenario(scenario, pool=_pool()))
         stage = "metrics"
         traj = reference_trajectory(tracking)
         row = M.run_metrics(results["tracking with noise"], trajectory=task["trajectory"],
