@@ -16,7 +16,9 @@ i-th child of ``SeedSequence(seed)``: its parameters (drawn in the order of
 :data:`~.draws.PARAMETER_RANGES`, then the seed of its sensor noise) depend on ``seed`` and ``i`` only,
 not on N, so a campaign of 100 samples begins with the 10 of a campaign of 10.
 
-Execution. One Dask task per (sample, controller) runs its three simulations. By default a
+Execution. A task is one (sample, controller) and its three simulations; several consecutive tasks
+(up to 12, fewer in a small campaign) go to a worker as one Dask task, and a worker process keeps
+each FMU loaded between runs (:class:`orchestration.ComponentPool`: fresh instances every run). By default a
 :class:`distributed.LocalCluster` over the machine's cores (processes, one thread each, on
 127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose workers
 need this package installed: before the campaign every worker's environment (Python, library
@@ -39,7 +41,7 @@ percentiles), ``claims.csv`` (each paper claim's frequency with its 95 % Wilson 
 
 Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings, their checks, the errors),
 :mod:`.environment` (what a worker must share with the client), :mod:`.preflight` (the workers'
-check), :mod:`.worker` (one task on a Dask worker), :mod:`.execution` (the client,
+check), :mod:`.worker` (a batch of tasks on a Dask worker), :mod:`.execution` (the client,
 :func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
 per-task files, their merge and ``--resume``), :mod:`.statistics` (percentiles, claim frequencies
 and intervals), :mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The

@@ -29,13 +29,15 @@ from .preflight import check_workers
 from .progress import CampaignProgress
 from .store import finished_keys, prepare_out, record, task_key
 from .summary import write_tables
-from .worker import FmuBundle, run_task
+from .worker import FmuBundle, run_tasks
 
 __all__ = ["MonteCarloOutcome", "run_montecarlo"]
 
 _RUNS_PER_TASK = 3  # tracking with noise, without noise, load step
-_IN_FLIGHT_PER_THREAD = 3  # tasks submitted per worker thread: enough to keep it busy, few to hold
+_IN_FLIGHT_PER_THREAD = 3  # batches submitted per worker thread: enough to keep it busy, few to hold
 _MIN_IN_FLIGHT = 4
+_MAX_BATCH = 12  # (sample, controller) tasks per Dask task at most (4 samples of 3 controllers)
+_BATCHES_PER_THREAD = 8  # a campaign has at least this many batches per worker thread
 _POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
 
 
@@ -173,27 +175,36 @@ class _Watchdog:
         return self._threads
 
 
-def _outcome(future, watchdog: _Watchdog) -> dict:
-    """The task's result, or a failure if it could not run (its worker died too often)."""
+def _outcomes(future, watchdog: _Watchdog, count: int) -> list[dict]:
+    """The batch's ``count`` results, or as many failures if it could not run (its worker died too often)."""
     if future.status == "cancelled":  # the client cancels only when it loses the scheduler
         watchdog.check()
         raise SchedulerLost("a task was cancelled by the scheduler (did it restart?)")
     try:
         return future.result()
-    except ImportError as err:  # run_task could not be unpickled: the worker lacks the package
+    except ImportError as err:  # run_tasks could not be unpickled: the worker lacks the package
         raise WorkerEnvironmentError(f"a worker cannot import the campaign's code ({type(err).__name__}: {err}); "
                                      + ADVICE) from None
     except Exception as err:  # e.g. KilledWorker: its workers died while running it
-        return {"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}
+        return [{"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}] * count
+
+
+def _batch_size(to_run: int, threads: int) -> int:
+    """(sample, controller) tasks per Dask task: one Dask task costs the client, the scheduler and
+    the worker about as much CPU as a whole native simulation (measured with ``bench/run.py``), so
+    several go together; but a campaign keeps at least ``_BATCHES_PER_THREAD`` batches per worker
+    thread, so that no worker waits on another at the end."""
+    return max(1, min(_MAX_BATCH, to_run // (_BATCHES_PER_THREAD * max(1, threads))))
 
 
 def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress, samples_dir: Path,
-             cluster_timeout: float) -> int:
+             cluster_timeout: float, to_run: int) -> int:
     """Run ``tasks`` on ``client`` with a bounded number in flight, recording each as it finishes.
 
-    At most ``_IN_FLIGHT_PER_THREAD`` tasks per worker thread (at least ``_MIN_IN_FLIGHT``) are
-    submitted at a time: the client holds only those, the results go to ``samples_dir`` as they
-    arrive. Returns the number of simulations started."""
+    The tasks go to the workers in batches (:func:`_batch_size`); at most ``_IN_FLIGHT_PER_THREAD``
+    batches per worker thread (at least ``_MIN_IN_FLIGHT``) are submitted at a time: the client holds
+    only those, the results go to ``samples_dir`` as they arrive. Returns the number of simulations
+    started."""
     from distributed import wait
 
     expected = describe_environment()
@@ -205,25 +216,32 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
     except Exception as err:  # a worker could not write the files (disk full, permissions)
         raise ClusterError(f"could not install the FMUs on the workers: {type(err).__name__}: {err}") from None
     del bundle
+    batch_size = _batch_size(to_run, watchdog.check())
     in_flight: dict = {}
     exhausted, runs, order, last_sample = False, 0, 0, None
     try:
         while True:
             limit = max(_MIN_IN_FLIGHT, _IN_FLIGHT_PER_THREAD * watchdog.check())
             while not exhausted and len(in_flight) < limit:
-                item = next(tasks, None)
-                if item is None:
-                    exhausted = True
+                batch = []
+                while len(batch) < batch_size:
+                    item = next(tasks, None)
+                    if item is None:
+                        exhausted = True
+                        break
+                    task, tasks_of_sample = item
+                    if task["sample"] != last_sample:  # a sample's tasks come one after the other
+                        last_sample = task["sample"]
+                        progress.expect(last_sample, tasks_of_sample)
+                    batch.append(task)
+                if not batch:
                     break
-                task, tasks_of_sample = item
-                if task["sample"] != last_sample:  # a sample's tasks come one after the other
-                    last_sample = task["sample"]
-                    progress.expect(last_sample, tasks_of_sample)
-                future = client.submit(run_task, None, digest, task, expected, pure=False,
-                                       key=f"montecarlo-{task_key(task['sample'], task['controller'])}-{digest[:8]}"
-                                           f"-{uuid.uuid4().hex[:8]}", priority=-order)
+                first = task_key(batch[0]["sample"], batch[0]["controller"])
+                future = client.submit(run_tasks, None, digest, batch, expected, pure=False,
+                                       key=f"montecarlo-{first}-x{len(batch)}-{digest[:8]}-{uuid.uuid4().hex[:8]}",
+                                       priority=-order)
                 order += 1
-                in_flight[future] = task
+                in_flight[future] = batch
             if not in_flight:
                 return runs
             try:
@@ -234,13 +252,13 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 watchdog.check()
                 raise SchedulerLost("the scheduler cancelled the campaign's tasks (did it restart?)") from None
             for future in done:
-                task = in_flight.pop(future)
-                outcome = _outcome(future, watchdog)
-                if outcome.get("stage") == "environment":
-                    raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
-                record(samples_dir, task, outcome)
-                runs += int(outcome.get("runs", 0))
-                progress.task_done(task["sample"], int(outcome.get("runs", 0)), _RUNS_PER_TASK)
+                batch = in_flight.pop(future)
+                for task, outcome in zip(batch, _outcomes(future, watchdog, len(batch))):
+                    if outcome.get("stage") == "environment":
+                        raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
+                    record(samples_dir, task, outcome)
+                    runs += int(outcome.get("runs", 0))
+                    progress.task_done(task["sample"], int(outcome.get("runs", 0)), _RUNS_PER_TASK)
     finally:
         if client.status == "running":
             if in_flight:
@@ -310,7 +328,7 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                 n_workers = check_workers(client, describe_environment(), cluster_timeout)
                 shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
                 start = time.perf_counter()
-                runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout)
+                runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
                 wall = time.perf_counter() - start
             except SchedulerLost:
                 _quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more

@@ -1,5 +1,6 @@
-"""The worker side of a Monte Carlo campaign: one Dask task runs the three simulations of one
-(sample, controller) and returns its metrics or its failure; it never raises.
+"""The worker side of a Monte Carlo campaign: one task runs the three simulations of one
+(sample, controller) and returns its metrics or its failure; it never raises. A Dask task runs a
+batch of them (:func:`run_tasks`); the worker process keeps the FMUs loaded between runs.
 
 The FMU files reach the workers in a Dask worker plugin (:class:`FmuBundle`) that holds their
 bytes: the scheduler hands it to every worker, also to one that joins mid-campaign, and its
@@ -16,7 +17,7 @@ from typing import Mapping
 import pandas as pd
 from distributed.diagnostics.plugin import WorkerPlugin
 
-__all__ = ["run_task", "FmuBundle"]
+__all__ = ["run_task", "run_tasks", "FmuBundle"]
 
 
 _WORKER_FMU_DIRS: dict[str, str] = {}  # bundle digest -> folder, per worker process
@@ -150,3 +151,11 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
             "row": {"rmse_m": row.rmse_m, "max_error_m": row.max_error_m,
                     "force_noise_rms_N": row.force_noise_rms_N, "force_peak_N": row.force_peak_N,
                     "load_peak_error_m": peak, "load_settling_time_s": settling}}
+
+
+def run_tasks(bundle: Mapping[str, bytes] | None, digest: str | None, tasks: list[Mapping],
+              expected_environment: Mapping[str, str] | None = None) -> list[dict]:
+    """Worker: :func:`run_task` for each of a batch of (sample, controller) tasks, in order; never
+    raises. One Dask task for several saves its per-task cost (client, scheduler, transfer)."""
+    return [run_task(bundle, digest, task, expected_environment) for task in tasks]
+
