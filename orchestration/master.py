@@ -23,14 +23,16 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from .c_loop import CHUNK_STEPS, MAX_VALUES, CLoop, c_loop_library
 from .component import REAL_TYPES, FmuComponent, FmuError
 from .pool import ComponentPool
 from .results import Recorder, write_result
 from .system import SpecError, SystemSpec
 
-__all__ = ["Master", "SimulationResult", "simulate", "EXCHANGES"]
+__all__ = ["Master", "SimulationResult", "simulate", "EXCHANGES", "LOOPS"]
 
 EXCHANGES = ("ordered", "jacobi")
+LOOPS = ("auto", "c", "python")
 Progress = Callable[[int, int], None]
 
 
@@ -94,14 +96,21 @@ class Master:
     pool : ComponentPool, optional
         Take the loaded FMUs from this pool and give them back after the run (a campaign's many
         runs in one process load each FMU once; every run still gets fresh instances).
+    loop : {"auto", "c", "python"}
+        Who runs the communication steps: ``"python"`` the loop of :meth:`_run_in_python`; ``"c"``
+        the same loop compiled (:mod:`.c_loop`: FMI 2.0 FMUs, a C compiler; equal to the bit);
+        ``"auto"`` (default) C where it can, else Python.
     """
 
     def __init__(self, spec: SystemSpec, step_size: float, exchange: str = "ordered",
-                 reuse_extraction: bool = False, pool: ComponentPool | None = None):
+                 reuse_extraction: bool = False, pool: ComponentPool | None = None, loop: str = "auto"):
         if not (isinstance(step_size, (int, float)) and math.isfinite(step_size) and step_size > 0):
             raise ValueError(f"step_size = {step_size!r} s must be a finite number > 0")
         if exchange not in EXCHANGES:
             raise ValueError(f"exchange = {exchange!r}; allowed: {', '.join(EXCHANGES)}")
+        if loop not in LOOPS:
+            raise ValueError(f"loop = {loop!r}; allowed: {', '.join(LOOPS)}")
+        self.loop = loop
         self.spec = spec
         self.step_size = float(step_size)
         self.exchange = exchange
@@ -241,10 +250,22 @@ class Master:
             port.component.initialize(start_time, stop_time)
 
     def _loop(self, ports, width, recorder, t0, steps, progress) -> None:
+        first = self._operations(ports, "ordered")
+        plan = first if self.exchange == "ordered" else self._operations(ports, self.exchange)
+        c_loop = self._c_loop(ports, first, plan, width)
+        if c_loop is not None:
+            self._run_in_c(c_loop, recorder, t0, steps, progress)
+        else:
+            self._run_in_python(ports, first, plan, width, recorder, t0, steps, progress)
+        if progress is not None:
+            progress(steps, steps)
+
+    def _run_in_python(self, ports, first_ops, plan_ops, width, recorder, t0, steps, progress) -> None:
+        """The loop, read top to bottom: exchange, record, step every FMU."""
         h = self.step_size
         cache = [0.0] * width
-        plan = self._plan(ports, cache, self.exchange)
-        first = plan if self.exchange == "ordered" else self._plan(ports, cache, "ordered")
+        plan = [self._action(op, cache) for op in plan_ops]
+        first = [self._action(op, cache) for op in first_ops]
         steppers = [p.component.stepper() for p in ports]
         report_every = max(1, steps // 100)
         for k in range(steps + 1):
@@ -260,30 +281,50 @@ class Master:
                 step(t, h)
             if progress is not None and (k + 1) % report_every == 0:
                 progress(k + 1, steps)
-        if progress is not None:
-            progress(steps, steps)
 
-    def _plan(self, ports, cache, exchange: str) -> list:
-        """The exchange of one communication point as a list of calls (ordered or Jacobi)."""
-        def reader(comp, vrs, slots):
-            read = comp.real_reader(vrs)
+    def _c_loop(self, ports, first, plan, width):
+        """The same loop in C (:mod:`.c_loop`) when every FMU is FMI 2.0 and the library is there."""
+        if self.loop == "python":
+            return None
+        library, reason = c_loop_library()
+        fmi2 = all(p.component.fmi_major == 2 for p in ports)
+        small = all(len(op[2]) <= MAX_VALUES for op in (*first, *plan))
+        if library is None or not fmi2 or not small:
+            if self.loop == "c":
+                why = reason or ("an FMU is not FMI 2.0" if not fmi2 else f"an exchange of over {MAX_VALUES} values")
+                raise ValueError(f"loop = 'c' is not available: {why}")
+            return None
+        return CLoop(library, first, plan, [p.component for p in ports], width)
 
-            def action():
-                for slot, value in zip(slots, read()):
-                    cache[slot] = value
-            return action
+    def _run_in_c(self, c_loop, recorder, t0, steps, progress) -> None:
+        """The loop in C, in chunks of steps: progress and Ctrl-C between chunks."""
+        h = self.step_size
+        chunk = max(1, steps // 100) if progress is not None else CHUNK_STEPS
+        rows = recorder.buffer()
+        k = 0
+        try:
+            while k <= steps:
+                last = min(steps, k + chunk - 1)
+                c_loop.run(rows, t0, h, k, last, steps)
+                k = last + 1
+                if progress is not None and k <= steps:
+                    progress(k, steps)
+        finally:  # the rows recorded so far, also after a failed call
+            recorder.rows = c_loop.result.rows
+        for component in c_loop.components:
+            component.time = t0 + steps * h
 
-        def writer(comp, vrs, sources):
-            write = comp.real_writer(vrs)
-            return lambda: write([cache[s] for s in sources])
-
-        reads_state = [reader(p.component, p.state_vrs, p.state_slots) for p in ports if p.state_vrs]
-        reads_through = {id(p): reader(p.component, p.feedthrough_vrs, p.feedthrough_slots)
+    def _operations(self, ports, exchange: str) -> list[tuple]:
+        """The exchange of one communication point as operations ``(kind, component, value
+        references, cache slots)``, kind "read" (outputs into the cache) or "write" (inputs from it),
+        ordered or Jacobi."""
+        reads_state = [("read", p.component, p.state_vrs, p.state_slots) for p in ports if p.state_vrs]
+        reads_through = {id(p): ("read", p.component, p.feedthrough_vrs, p.feedthrough_slots)
                          for p in ports if p.feedthrough_vrs}
-        writes_early = {id(p): writer(p.component, p.input_vrs, p.input_sources) for p in ports if p.input_vrs}
-        writes_late = [writer(p.component, p.late_vrs, p.late_sources) for p in ports if p.late_vrs]
+        writes_early = {id(p): ("write", p.component, p.input_vrs, p.input_sources) for p in ports if p.input_vrs}
+        writes_late = [("write", p.component, p.late_vrs, p.late_sources) for p in ports if p.late_vrs]
         if exchange == "jacobi":
-            return (reads_state + list(reads_through.values()) + list(writes_early.values()) + writes_late)
+            return reads_state + list(reads_through.values()) + list(writes_early.values()) + writes_late
         plan = list(reads_state)
         for p in ports:  # topological order: inputs of a feedthrough component, then its outputs
             if id(p) in writes_early:
@@ -291,6 +332,20 @@ class Master:
             if id(p) in reads_through:
                 plan.append(reads_through[id(p)])
         return plan + writes_late
+
+    @staticmethod
+    def _action(operation, cache):
+        """One operation as a Python call on the cache (a list of floats)."""
+        kind, component, vrs, slots = operation
+        if kind == "read":
+            read = component.real_reader(vrs)
+
+            def action():
+                for slot, value in zip(slots, read()):
+                    cache[slot] = value
+            return action
+        write = component.real_writer(vrs)
+        return lambda: write([cache[s] for s in slots])
 
 
 def simulate(spec: SystemSpec, stop_time: float, step_size: float, start_time: float = 0.0,

@@ -30,6 +30,11 @@ class Recorder:
         row[1:] = values
         self.rows += 1
 
+    def buffer(self) -> np.ndarray:
+        """The whole preallocated table (C-contiguous float64), for a loop that writes rows itself
+        and then sets :attr:`rows`."""
+        return self._data
+
     @property
     def data(self) -> np.ndarray:
         """The rows recorded so far."""

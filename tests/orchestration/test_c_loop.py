@@ -1,0 +1,75 @@
+"""The master's loop in C (orchestration.c_loop) against its Python loop: the same rows to the bit,
+the same error at the same step with the same partial rows, progress and the fallbacks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
+from orchestration import FmuError, Master
+from orchestration.c_loop import c_loop_library
+from orthoglide.simulation.scenarios import Scenario, build_system
+
+TE = 2.5e-3
+
+
+@pytest.fixture(params=["python", "native"])
+def flavour_dir(request, fmu_dir, native_fmu_dir):
+    return fmu_dir if request.param == "python" else native_fmu_dir
+
+
+def _both(scenario, **kwargs):
+    spec, stop = build_system(scenario)
+    return [Master(spec, TE, exchange=scenario.exchange, loop=loop, **kwargs).run(stop) for loop in ("python", "c")]
+
+
+def test_the_library_builds_here():
+    library, reason = c_loop_library()
+    assert library is not None, reason
+
+
+@pytest.mark.parametrize("exchange", ["ordered", "jacobi"])
+def test_c_loop_equals_python_loop_to_the_bit(flavour_dir, exchange):
+    scenario = Scenario(controller="rgpc", trajectory="circle", max_acceleration=3.0, stop_time=0.4,
+                        noise_variance=1e-9, seed=3, exchange=exchange, fmu_dir=str(flavour_dir))
+    python, c = _both(scenario)
+    assert python.ok and c.ok, (python.error, c.error)
+    assert python.columns == c.columns and python.data.shape == c.data.shape == (161, len(c.columns))
+    assert np.array_equal(python.data, c.data)
+    assert np.ptp(c.column("plant.q_meas_1")) > 1e-3  # the robot moved
+
+
+def test_a_failure_is_the_same_error_at_the_same_step_with_the_same_rows(native_fmu_dir):
+    falling = Scenario(controller="gpc", trajectory="hold", stop_time=1.0, params={"controller.force_limit": 1e-3},
+                       fmu_dir=str(native_fmu_dir))
+    python, c = _both(falling)
+    for result in (python, c):
+        assert isinstance(result.error, FmuError)
+        assert result.error.component == "plant" and result.error.call == "fmi2DoStep"
+    assert str(python.error) == str(c.error)  # component, call, time and the FMU's log
+    assert 10 < len(c.data) < 400 and np.array_equal(python.data, c.data)
+
+
+def test_progress_is_reported_in_order_up_to_the_last_step(native_fmu_dir):
+    spec, stop = build_system(Scenario(controller="ctc", trajectory="hold", stop_time=0.5,
+                                       fmu_dir=str(native_fmu_dir)))
+    seen = []
+    result = Master(spec, TE, loop="c").run(stop, progress=lambda k, n: seen.append((k, n)))
+    assert result.ok
+    steps = round(stop / TE)
+    assert seen[-1] == (steps, steps) and len(seen) >= 50
+    assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:])) and all(n == steps for _, n in seen)
+
+
+def test_fmi3_fmus_keep_the_python_loop_and_c_is_refused(native_fmi3_fmu_dir):
+    scenario = Scenario(controller="ctc", trajectory="hold", stop_time=0.05, fmu_dir=str(native_fmi3_fmu_dir))
+    spec, stop = build_system(scenario)
+    assert Master(spec, TE).run(stop).ok  # auto: the Python loop
+    with pytest.raises(ValueError, match="not FMI 2.0"):
+        Master(spec, TE, loop="c").run(stop)
+
+
+def test_an_unknown_loop_is_named():
+    with pytest.raises(ValueError, match="loop = 'fast'; allowed: auto, c, python"):
+        Master(None, TE, loop="fast")
