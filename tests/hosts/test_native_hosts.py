@@ -70,3 +70,39 @@ def test_no_python_variable_leaks_into_the_host(native_ssps, monkeypatch):
     monkeypatch.setenv("LD_PRELOAD", "/nonexistent/libpython.so")
     run = run_host("ecos", native_ssps["gpc"], timeout=120, clean=True)  # a preload that fails would abort
     assert run.data.shape[0] == 41 and "LD_PRELOAD" in os.environ
+
+
+def test_ecos_logs_exactly_the_columns_the_driver_reads(native_ssps, monkeypatch):
+    """The CSV configuration (--csvConfig) makes ecos write the iteration counter, the time and the
+    one column per output that the driver reports (the delivered input for a connected output):
+    nothing more (ecos's default is every variable of every FMU), nothing less."""
+    require_host("ecos")
+    from orthoglide.interop.hosts import ecos
+    from orthoglide.interop.ssp import read_ssp
+
+    system = read_ssp(native_ssps["gpc"])
+    logged = ecos.logged_columns(system)
+    assert len(logged) == len(system.columns) == 27
+    fed = {f"{s}.{sv}": f"{d}.{dv}" for s, sv, d, dv in system.connections}
+    assert logged[system.columns.index("controller.force_1")] == "plant.force_1"
+    assert all(c not in fed or logged[j] == fed[c] for j, c in enumerate(system.columns))
+    written = []
+    read_csv = ecos._read_csv
+    monkeypatch.setattr(ecos, "_read_csv", lambda path: written.append(read_csv(path)[0]) or read_csv(path))
+    before = os.sched_getaffinity(0)
+    run = run_host("ecos", native_ssps["gpc"], timeout=120, clean=True)
+    assert os.sched_getaffinity(0) == before  # the pinning of the host did not stay on this thread
+    assert any("--noParallel" in n for n in run.notes) and "--csvConfig" in run.command
+    [names] = written
+    assert names[:2] == ["iterations", "time"]
+    assert sorted(names[2:]) == sorted(logged)
+
+
+def test_ecos_fails_clearly_when_its_csv_lacks_a_column_the_driver_reads(native_ssps, monkeypatch):
+    require_host("ecos")
+    from orthoglide.interop.hosts import ecos
+
+    config = ecos.csv_config
+    monkeypatch.setattr(ecos, "csv_config", lambda columns: config([c for c in columns if c != "plant.q_2"]))
+    with pytest.raises(HostError, match=r"lacks column\(s\) \['plant.q_2'\]"):
+        run_host("ecos", native_ssps["gpc"], timeout=120, clean=True)

@@ -14,6 +14,12 @@ Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
 - the time is accumulated (``t += h``) and the loop runs while ``t + h <= stop``: the driver asks
   for half a step more and labels row k with ``t0 + k·h`` from the iteration counter;
 - the CSV has 6 decimals (``std::to_string``): about 5e-7 of each column's unit;
+- by default it logs every variable of every FMU (a get and a formatted number each per step):
+  the driver passes a CSV configuration (``--csvConfig``, :func:`csv_config`) naming only the
+  columns it reads (:func:`logged_columns`);
+- it steps the FMUs on a oneTBB thread pool, and after every step it applies the exchanged
+  values on that pool whatever ``--noParallel`` says: the driver passes ``--noParallel`` and
+  keeps the process on one CPU (:mod:`.affinity`), where oneTBB runs its loops inline;
 - after each step it sets the inputs of the next point and reads every output again before
   logging, so the logged value of a feed-through output is the one evaluated on the *next*
   inputs, not the one it exchanged. For an output that feeds a connection the driver reports the
@@ -34,8 +40,9 @@ import numpy as np
 
 from .common import (read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, clean_environment,
                      native_environment, run_process)
+from .affinity import one_cpu
 
-__all__ = ["run", "available", "binaries", "proxy_source", "HOST", "MIN_STEPS"]
+__all__ = ["run", "available", "binaries", "proxy_source", "csv_config", "logged_columns", "HOST", "MIN_STEPS"]
 
 HOST = "ecos"
 MIN_STEPS = 10
@@ -137,6 +144,38 @@ def _proxied_copy(ssp: Path, folder: Path, remote: str | None) -> Path:
     return folder
 
 
+def logged_columns(system) -> list[str]:
+    """The CSV column (``component.variable``) :func:`run` reads for each of ``system.columns``, in
+    that order: for an output that feeds a connection, the input it feeds (the value ecos
+    delivered; the first connection if it feeds several), else the output itself."""
+    delivered = {}
+    for src, svar, dst, dvar in system.connections:
+        delivered.setdefault(f"{src}.{svar}", f"{dst}.{dvar}")
+    return [delivered.get(column, column) for column in system.columns]
+
+
+def csv_config(columns: list[str]) -> str:
+    """ecos's CSV configuration (schema ``CsvConfig.xsd`` of ecos: ``ecos:CsvConfig`` /
+    ``ecos:components`` / ``ecos:component name`` / ``ecos:variable name``) that logs ``columns``
+    (``component.variable``) only; ecos writes ``iterations`` and ``time`` in any case. ecos
+    matches the root element by its prefixed name, so the prefix must be ``ecos``."""
+    from xml.sax.saxutils import quoteattr
+
+    by_component: dict[str, list[str]] = {}
+    for column in columns:
+        component, variable = column.split(".", 1)
+        by_component.setdefault(component, []).append(variable)
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             '<ecos:CsvConfig xmlns:ecos="http://github.com/Ecos-platform/libecos/resources/schema/CsvConfig">',
+             "  <ecos:components>"]
+    for component, variables in by_component.items():
+        lines.append(f"    <ecos:component name={quoteattr(component)}>")
+        lines += [f"      <ecos:variable name={quoteattr(v)}/>" for v in variables]
+        lines.append("    </ecos:component>")
+    lines += ["  </ecos:components>", "</ecos:CsvConfig>", ""]
+    return "\n".join(lines)
+
+
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     with open(path) as handle:
         header = [h.strip() for h in handle.readline().split(",")]
@@ -159,7 +198,8 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     notes = ["Jacobi exchange (ecos fixed_step_algorithm)",
              "t0: ecos exchanges during initialisation mode, then once more after it",
              "CSV printed with 6 decimals",
-             "connected feed-through outputs: the value delivered to the connected input"]
+             "connected feed-through outputs: the value delivered to the connected input",
+             "CSV of the columns read only (--csvConfig); FMUs stepped in turn (--noParallel)"]
     if run_steps != steps:
         notes.append(f"ran {run_steps} steps (ecos crashes below {MIN_STEPS}), kept {steps}")
     with tempfile.TemporaryDirectory(prefix="orthoglide-ecos-") as tmp:
@@ -171,20 +211,26 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         else:
             target = ssp
             csv = tmp / f"{ssp.stem}.csv"
+        config = tmp / "CsvConfig.xml"
+        config.write_text(csv_config(logged_columns(system)), encoding="utf-8")
         command = [str(ecos), "simulate", "--path", str(target), "--stepSize", repr(h),
                    "--startTime", repr(system.start_time),
                    "--stopTime", repr(system.start_time + (run_steps + 0.5) * h),
-                   "--parameterSet", PARAMETER_SET, "--logLevel", "warn"]
+                   "--parameterSet", PARAMETER_SET, "--logLevel", "warn",
+                   "--csvConfig", str(config), "--noParallel"]
         env = (clean_environment([proxyfmu.parent, _tools_dir()]) if clean
                else native_environment(extra_path=[proxyfmu.parent]))
         if clean:
             notes.append("clean environment: " + " ".join(f"{k}={v}" for k, v in env.items()))
-        output, wall = run_process(HOST, command, tmp, env, timeout)
+        with one_cpu() as cpu:  # ecos's thread pools cost more than they spread (affinity.py)
+            output, wall = run_process(HOST, command, tmp, env, timeout)
+        if cpu is not None:
+            notes.append(f"ecos kept on CPU {cpu} (sched_setaffinity, as taskset -c {cpu})")
         _raise_on_logged_errors(output)
         if not csv.exists():
             raise HostError(HOST, f"ecos wrote no CSV ({csv.name})", output)
         names, data = _read_csv(csv)
-    check_columns(HOST, ["iterations", *system.columns], names, output)
+    check_columns(HOST, ["iterations", *logged_columns(system)], names, output)
     if len(data) < steps + 1:
         raise HostError(HOST, f"the CSV has {len(data)} rows, expected {steps + 1} (the run stopped early)",
                         output)
@@ -192,18 +238,9 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     iterations = data[:, names.index("iterations")]
     if not np.array_equal(iterations, np.arange(steps + 1)):
         raise HostError(HOST, "the CSV's iteration counter is not 0, 1, 2, ...", output)
-    delivered = {f"{src}.{svar}": f"{dst}.{dvar}" for src, svar, dst, dvar in system.connections}
-    columns = []
-    for column in system.columns:
-        sink = delivered.get(column)
-        source = sink if sink in names else column
-        columns.append(data[:, names.index(source)])
+    logged = logged_columns(system)
     time = system.start_time + h * iterations
-    rows = np.column_stack([time, *columns])
-    # at t0 the connected input may still be unset (ecos logs NaN there): the output as logged
-    for j, column in enumerate(system.columns, start=1):
-        if not np.isfinite(rows[0, j]):
-            rows[0, j] = data[0, names.index(column)]
+    rows = np.column_stack([time, *(data[:, names.index(c)] for c in logged)])
     if not np.all(np.isfinite(rows)):
         bad = [system.columns[j - 1] for j in range(1, rows.shape[1]) if not np.all(np.isfinite(rows[:, j]))]
         raise HostError(HOST, f"non-finite values in {bad[:4]} (an FMU failed; ecos continues after a "
