@@ -73,3 +73,22 @@ def test_fmi3_fmus_keep_the_python_loop_and_c_is_refused(native_fmi3_fmu_dir):
 def test_an_unknown_loop_is_named():
     with pytest.raises(ValueError, match="loop = 'fast'; allowed: auto, c, python"):
         Master(None, TE, loop="fast")
+
+
+def test_the_c_loop_is_clean_under_the_sanitizers(tmp_path):
+    """plan_loop.c driven by tests/orchestration/plan_loop_driver.c (two toy instances, two chunks,
+    then a failing step), built with -fsanitize=address,undefined: rows and failure report checked in C."""
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    from orchestration.c_loop import SOURCE
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    assert cc, "no C compiler (scripts/install-system-deps.sh installs gcc)"
+    driver, program = Path(__file__).with_name("plan_loop_driver.c"), tmp_path / "plan_loop_driver"
+    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-fsanitize=address,undefined",
+                    "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", f"-I{SOURCE.parent}", "-o",
+                    str(program), str(driver)], check=True, capture_output=True, text=True)
+    done = subprocess.run([str(program)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
