@@ -12,7 +12,7 @@ Measures, with the FMUs in fmus/ (run `make fmus` first):
 - native against pythonfmu (``native`` in results.json, every ratio from one run of both sides):
   the closed loop through our master (whole run, FMU loading included), the master's loop over the
   native FMUs against its loop over trivial pass-through C FMUs with the same I/O (its floor,
-  native/passthrough), ecos and libcosim on the native SSP (clean environment) against the pythonfmu
+  native/passthrough; for its Python loop and for its C loop), ecos and libcosim on the native SSP (clean environment) against the pythonfmu
   SSP, and the Monte Carlo throughput of both flavours on the same 2-worker cluster.
 
 Writes bench/results.json. Usage: ``.venv/bin/python bench/run.py [--campaign] [--repeat N]``.
@@ -27,6 +27,7 @@ import time
 from pathlib import Path
 
 LOOP_STOP_TIME = 20.0  # [s] simulated by the loop-only comparison of native and pass-through FMUs
+MONTECARLO_SAMPLES = 60  # samples (x 3 controllers x 3 runs) of the Monte Carlo throughput, both flavours
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 
@@ -41,12 +42,13 @@ def _best(fn, repeat: int) -> float:
 
 
 def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "gpc", "rgpc"),
-                with_direct: bool = True, reuse_extraction: bool = False, stop_time: float | None = None) -> dict:
+                with_direct: bool = True, reuse_extraction: bool = False, stop_time: float | None = None,
+                loop: str = "auto") -> dict:
     """Real-time factors of one closed loop per controller through our master with the FMUs of
     ``fmu_dir`` (default fmus/); ``with_direct``: also the plain-Python loop without FMI;
     ``reuse_extraction``: the FMUs unzipped once (the fixed cost is then instantiation only, and the
     loop-only figures do not carry the disk's noise); ``stop_time``: a longer run [s] (the triangle,
-    then rest), so that the loop outweighs the fixed cost."""
+    then rest), so that the loop outweighs the fixed cost; ``loop``: the master's loop (auto, c, python)."""
     from orchestration import Master
     from orthoglide.simulation.direct import direct_loop
     from orthoglide.simulation.scenarios import Scenario, build_system
@@ -57,7 +59,7 @@ def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "g
         sc = Scenario(controller=controller, trajectory="triangle", max_acceleration=1.0,
                       fmu_dir=str(fmu_dir or ROOT / "fmus"), stop_time=stop_time)
         spec, stop = build_system(sc)
-        master = Master(spec, 2.5e-3, reuse_extraction=reuse_extraction)
+        master = Master(spec, 2.5e-3, reuse_extraction=reuse_extraction, loop=loop)
         wall = _best(lambda: master.run(stop), repeat)
         # loop-only time: the master's run minus a run of zero length is not possible (stop > 0), so
         # measure a 1-sample run for the fixed cost (load, instantiate, initialise, free)
@@ -144,23 +146,27 @@ def native_against_python(repeat: int) -> dict:
             # loop only = run minus a 1-sample run: meaningful for pythonfmu (the loop dominates); for the
             # native FMUs the loop is below the noise of the fixed cost here, see master_floor instead
             "python_us_per_step": python[c]["us_per_step_master"]}
-    # the master's own floor: same loop over pass-through FMUs, both unzipped once, 20 s simulated
-    # (8000 steps: the loop, not the instantiation, is measured)
-    loop = closed_loop(repeat, native_dir, with_direct=False, reuse_extraction=True, stop_time=LOOP_STOP_TIME)
+    # the master's own floor: the same loop over pass-through FMUs, both unzipped once, 20 s simulated
+    # (8000 steps: the loop, not the instantiation, is measured); for the Python loop (the issue's
+    # figure) and for the C loop (loop="auto" runs it), where the FMUs' own arithmetic dominates
     with tempfile.TemporaryDirectory() as tmp:
-        floor = closed_loop(repeat, passthrough_fmus(Path(tmp)), controllers=("ctc",), with_direct=False,
-                            reuse_extraction=True, stop_time=LOOP_STOP_TIME)["ctc"]
-    out["master_floor"] = {"passthrough_us_per_step": floor["us_per_step_master"],
-                           "native_us_per_step": {c: r["us_per_step_master"] for c, r in loop.items()},
-                           "native_rtf_loop_only": {c: r["rtf_master_loop_only"] for c, r in loop.items()},
-                           "native_over_passthrough": {c: r["us_per_step_master"] / floor["us_per_step_master"]
-                                                       for c, r in loop.items()}}
+        passthrough = passthrough_fmus(Path(tmp))
+        for key, kind in (("master_floor", "python"), ("master_floor_c_loop", "c")):
+            loop = closed_loop(repeat, native_dir, with_direct=False, reuse_extraction=True,
+                               stop_time=LOOP_STOP_TIME, loop=kind)
+            floor = closed_loop(repeat, passthrough, controllers=("ctc",), with_direct=False, reuse_extraction=True,
+                                stop_time=LOOP_STOP_TIME, loop=kind)["ctc"]
+            out[key] = {"loop": kind, "passthrough_us_per_step": floor["us_per_step_master"],
+                        "native_us_per_step": {c: r["us_per_step_master"] for c, r in loop.items()},
+                        "native_rtf_loop_only": {c: r["rtf_master_loop_only"] for c, r in loop.items()},
+                        "native_over_passthrough": {c: r["us_per_step_master"] / floor["us_per_step_master"]
+                                                    for c, r in loop.items()}}
     out["hosts"] = {flavour: hosts_against_master(flavour) for flavour in ("python", "native")}
     for host in ("ecos", "libcosim"):
         a, b = out["hosts"]["python"].get(f"{host}_s"), out["hosts"]["native"].get(f"{host}_s")
         if isinstance(a, float) and isinstance(b, float):
             out["hosts"][f"{host}_speedup"] = a / b
-    out["montecarlo"] = {flavour: montecarlo(flavour, samples) for flavour, samples in (("python", 10), ("native", 60))}
+    out["montecarlo"] = {flavour: montecarlo(flavour, MONTECARLO_SAMPLES) for flavour in ("python", "native")}
     if all("runs_per_second" in out["montecarlo"][f] for f in ("python", "native")):
         out["montecarlo"]["throughput_ratio"] = (out["montecarlo"]["native"]["runs_per_second"]
                                                  / out["montecarlo"]["python"]["runs_per_second"])
