@@ -11,6 +11,7 @@ modelDescription's start values, as after a first load).
 
 from __future__ import annotations
 
+import os
 import threading
 from pathlib import Path
 
@@ -40,9 +41,10 @@ class ComponentPool:
 
     @staticmethod
     def _key(name: str, path: str | Path) -> tuple:
-        resolved = Path(path).resolve()
-        stat = resolved.stat()  # a rebuilt FMU (new size or mtime) is loaded afresh
-        return name, str(resolved), stat.st_size, stat.st_mtime_ns
+        stat = os.stat(path)  # a rebuilt FMU (new size or mtime) is loaded afresh
+        # the file's identity (device, inode), not a resolved path: resolving costs a system call per
+        # path component, and two names of one file are one FMU
+        return name, stat.st_dev, stat.st_ino, stat.st_size, stat.st_mtime_ns
 
     def acquire(self, name: str, path: str | Path) -> FmuComponent:
         """A loaded, not instantiated component of the FMU at ``path`` named ``name``."""
