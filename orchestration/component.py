@@ -379,20 +379,7 @@ class FmuComponent:
         if not self._reuse:
             raise ValueError(f"{self.name}: release() needs reuse_extraction=True (its files are removed "
                              "with the instance otherwise); use close()")
-        try:
-            if self._initialized:
-                try:
-                    self._slave.terminate()
-                except Exception:
-                    pass
-            if self._instantiated:
-                free = self._slave.fmi3FreeInstance if self.fmi_major == 3 else self._slave.fmi2FreeInstance
-                try:
-                    free(self._slave.component)
-                except Exception:
-                    pass
-        finally:
-            self._initialized = self._instantiated = False
+        self._end(unload=False)
 
     def close(self) -> None:
         """Terminate (if initialised) and free the instance, then remove the extracted files.
@@ -400,25 +387,28 @@ class FmuComponent:
         Never raises: it runs on failure paths too, where the FMU may already be in an error state.
         """
         try:
-            if self._initialized:
-                try:
-                    self._slave.terminate()
-                except Exception:
-                    pass
-            if self._instantiated:
-                try:
-                    self._slave.freeInstance()
-                except Exception:
-                    pass
-            elif self._loaded:  # never instantiated, or its instance went in release(): unload the library
-                try:
-                    self._slave.freeLibrary()
-                except Exception:
-                    pass
+            self._end(unload=True)
         finally:
-            self._initialized = self._instantiated = self._loaded = False
             if not self._reuse:
                 shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+    def _end(self, unload: bool) -> None:
+        """Terminate (if initialised), free the instance (if any) and, with ``unload``, the library;
+        every failure is ignored (the FMU may be in an error state already)."""
+        free_instance = self._slave.fmi3FreeInstance if self.fmi_major == 3 else self._slave.fmi2FreeInstance
+        steps = [(self._initialized, self._slave.terminate, ()),
+                 (self._instantiated, free_instance, (self._slave.component,)),
+                 (unload and self._loaded, self._slave.freeLibrary, ())]
+        try:
+            for due, call, args in steps:
+                if due:
+                    try:
+                        call(*args)
+                    except Exception:
+                        pass
+        finally:
+            self._initialized = self._instantiated = False
+            self._loaded = self._loaded and not unload
 
     def __enter__(self):
         return self
