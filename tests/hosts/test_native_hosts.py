@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 
 from host_scenarios import CONTROLLERS, require_host, short_scenario
@@ -106,3 +107,39 @@ def test_ecos_fails_clearly_when_its_csv_lacks_a_column_the_driver_reads(native_
     monkeypatch.setattr(ecos, "csv_config", lambda columns: config([c for c in columns if c != "plant.q_2"]))
     with pytest.raises(HostError, match=r"lacks column\(s\) \['plant.q_2'\]"):
         run_host("ecos", native_ssps["gpc"], timeout=120, clean=True)
+
+
+def test_libcosim_c_host_gives_the_same_table_on_one_cpu_and_on_all(native_ssps, tmp_path):
+    """The C host keeps itself on one CPU by default (libcosim's worker pool hands every step to
+    another core otherwise); the values do not depend on it, to the bit, and the table it writes
+    is the documented one (magic, rows, columns, little-endian float64)."""
+    require_host("libcosim")
+    from orthoglide.interop.hosts.common import run_process
+    from orthoglide.interop.hosts.libcosim import c_host, read_table
+    from orthoglide.interop.ssp import read_ssp
+
+    columns = read_ssp(native_ssps["rgpc"]).columns
+    tables = {}
+    for mode in ((), ("--all-cpus",)):
+        out = tmp_path / f"{'all' if mode else 'one'}.bin"
+        run_process("libcosim", [str(c_host()), *mode, str(native_ssps["rgpc"]), "2500000", "40", str(out), *columns],
+                    tmp_path, clean_environment(), timeout=120)
+        raw = out.read_bytes()
+        assert raw[:8] == b"OGTABLE1" and len(raw) == 24 + 8 * 41 * 27
+        tables[mode] = read_table(out)
+    assert tables[()].shape == (41, 27)
+    np.testing.assert_array_equal(tables[()], tables[("--all-cpus",)])
+    q1 = tables[()][:, columns.index("plant.q_1")]
+    assert np.all(np.abs(q1 - q1[0]) < 0.05) and np.all(np.isfinite(tables[()]))
+
+
+def test_libcosim_result_table_is_checked(tmp_path):
+    from orthoglide.interop.hosts.libcosim import read_table
+
+    bad = tmp_path / "bad.bin"
+    bad.write_bytes(b"not a table at all, really not")
+    with pytest.raises(HostError, match="not a result table"):
+        read_table(bad)
+    bad.write_bytes(b"OGTABLE1" + (2).to_bytes(8, "little") + (3).to_bytes(8, "little") + b"\0" * 40)
+    with pytest.raises(HostError, match="64 bytes for 2 x 3"):
+        read_table(bad)

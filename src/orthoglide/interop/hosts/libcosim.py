@@ -10,7 +10,13 @@ a time-series observer and runs the fixed-step algorithm. Quirks (docs/hosts/lib
   at t_{k-1}; its initialisation iterates the exchange in initialisation mode (N passes) and
   transfers once more after ``fmi2ExitInitializationMode``;
 - the FMUs run in the Python process of libcosimpy (libpython is there already), on libcosim's
-  worker threads.
+  worker threads (``hardware_concurrency() - 1`` of them, no C API to choose): the child keeps
+  itself on one CPU before it creates the execution (:mod:`.affinity`), as the C host does;
+- for native FMUs (``clean``) the C host :func:`c_host` reads the values after every step from
+  a last-value observer and writes a binary table (:func:`read_table`); the Python child keeps
+  the time-series observer, which gets only the observed variables from the FMUs (a last-value
+  observer gets every variable of every FMU after each step: cheap in C, a Python call each in
+  a pythonfmu FMU).
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ import numpy as np
 
 from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
 
-__all__ = ["run", "available", "HOST", "NANOSECONDS"]
+__all__ = ["run", "available", "c_host", "read_table", "HOST", "NANOSECONDS"]
 
 HOST = "libcosim"
 NANOSECONDS = 1_000_000_000
@@ -73,7 +79,8 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     time = system.start_time + h * np.arange(steps + 1)
     rows = np.column_stack([time, data[:, [names.index(c) for c in system.columns]]])
     notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
-             "t0: libcosim iterates the exchange in initialisation mode, then transfers once more"]
+             "t0: libcosim iterates the exchange in initialisation mode, then transfers once more",
+             "host kept on the CPU it started on (os.sched_setaffinity in the child)"]
     return HostRun(HOST, ["time", *system.columns], rows, command, wall, notes)
 
 
@@ -115,23 +122,40 @@ def c_host() -> Path:
     return target
 
 
+#: magic of the C host's result table (c/libcosim_host.c, write_table)
+TABLE_MAGIC = b"OGTABLE1"
+
+
+def read_table(path: Path) -> np.ndarray:
+    """The C host's result: 8 bytes ``OGTABLE1``, rows and columns as little-endian uint64, then
+    rows x columns little-endian float64, row-major."""
+    raw = Path(path).read_bytes()
+    if len(raw) < 24 or raw[:8] != TABLE_MAGIC:
+        raise HostError(HOST, f"{path.name} is not a result table of the C host")
+    rows, columns = (int(v) for v in np.frombuffer(raw, "<u8", count=2, offset=8))
+    if len(raw) != 24 + 8 * rows * columns:
+        raise HostError(HOST, f"{path.name}: {len(raw)} bytes for {rows} x {columns} values")
+    return np.frombuffer(raw, "<f8", offset=24).reshape(rows, columns)
+
+
 def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: float) -> HostRun:
     from .common import clean_environment
 
     host = c_host()
     env = clean_environment()
     with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
-        result = Path(tmp) / "result.csv"
+        result = Path(tmp) / "result.bin"
         command = [str(host), str(ssp), str(step_ns), str(steps), str(result), *system.columns]
         output, wall = run_process(HOST, command, tmp, env, timeout)
         if not result.exists():
             raise HostError(HOST, "the C host wrote no result", output)
-        data = np.loadtxt(result, delimiter=",", ndmin=2)
+        data = read_table(result)
     if data.shape != (steps + 1, len(system.columns)):
         raise HostError(HOST, f"expected {steps + 1} x {len(system.columns)} samples, got {data.shape}", output)
     time = system.start_time + h * np.arange(steps + 1)
     notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
-             "libcosim's C library (libcosimc) in a C host, clean environment (no variable inherited)"]
+             "libcosim's C library (libcosimc) in a C host, clean environment (no variable inherited)",
+             "host kept on the CPU it started on (sched_setaffinity)"]
     return HostRun(HOST, ["time", *system.columns], np.column_stack([time, data]), command, wall, notes)
 
 
@@ -151,6 +175,9 @@ def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str]) -> 
         np.savez(out, names=np.array(columns), data=np.zeros((0, len(columns))), error=np.array(message))
         return 0
 
+    from orthoglide.interop.hosts.affinity import pin_this_process
+
+    pin_this_process()  # before the execution creates its worker threads (affinity.py)
     try:
         execution = CosimExecution.from_ssp_file(ssp, step_size=step_ns)
     except AssertionError as err:
