@@ -34,6 +34,7 @@ from typing import Callable
 
 from .model_descriptions import model_description
 from .parameter_types import convert_parameter
+from .prototypes import memoized
 
 __all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
 
@@ -53,6 +54,7 @@ _CALLS = {
         "do_step": "fmi3DoStep", "reset": "fmi3Reset"},
 }
 
+_FMU2Slave, _FMU3Slave = memoized(FMU2Slave), memoized(FMU3Slave)  # FMPy's, loading faster (.prototypes)
 _libc = cdll.LoadLibrary(find_library("c"))
 _libc.calloc.restype = c_void_p
 
@@ -169,7 +171,7 @@ class FmuComponent:
         self.fmi_major = int(version[0])
         self._calls = _CALLS[self.fmi_major]
         self._unzip_dir = _extract(self.path, reuse_extraction)
-        slave = FMU2Slave if self.fmi_major == 2 else FMU3Slave
+        slave = _FMU2Slave if self.fmi_major == 2 else _FMU3Slave
         self._slave = slave(
             guid=self.model_description.guid,  # FMPy's name for FMI 3's instantiationToken too
             unzipDirectory=self._unzip_dir,
