@@ -117,8 +117,41 @@ def _unzip_root() -> str | None:
     return shm if not flags & (os.ST_NOEXEC | os.ST_RDONLY) and os.access(shm, os.W_OK | os.X_OK) else None
 
 
+_PREFIX = "orthoglide-fmu-"  # extraction folders: orthoglide-fmu-<pid>-<random>
+_swept: set[str] = set()  # roots already swept by this process
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+def _sweep(root: str) -> None:
+    """Remove the extraction folders that processes which no longer exist left in ``root`` (a
+    killed worker's; an ordinary exit removes its own), once per root and process."""
+    if root in _swept:
+        return
+    _swept.add(root)
+    try:
+        names = os.listdir(root)
+    except OSError:
+        return
+    for name in names:
+        pid = name[len(_PREFIX):].split("-", 1)[0] if name.startswith(_PREFIX) else ""
+        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+            shutil.rmtree(os.path.join(root, name), ignore_errors=True)
+
+
 def _unzip(path: Path, root: str | None) -> str:
-    return extract(str(path), unzipdir=tempfile.mkdtemp(prefix="fmu_", dir=root), include=_needed_to_run)
+    root = root or tempfile.gettempdir()
+    _sweep(root)
+    folder = tempfile.mkdtemp(prefix=f"{_PREFIX}{os.getpid()}-", dir=root)
+    return extract(str(path), unzipdir=folder, include=_needed_to_run)
 
 
 def _extract(path: Path, reuse: bool) -> str:

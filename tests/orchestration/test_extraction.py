@@ -52,3 +52,23 @@ def test_unzip_root_honours_the_users_choice(monkeypatch, tmp_path):
         assert root == "/dev/shm"
     else:
         assert root is None
+
+
+def test_folders_left_by_dead_processes_are_removed(native_fmu_dir, tmp_path, monkeypatch):
+    """A SIGKILLed worker cannot remove its extractions; the next process that unzips there does."""
+    import subprocess
+    import sys
+
+    monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True, check=True)
+    left = tmp_path / f"{component._PREFIX}{dead.stdout.strip()}-abc"
+    (left / "binaries").mkdir(parents=True)
+    alive = tmp_path / f"{component._PREFIX}{os.getppid()}-def"  # a live process (pytest's parent)
+    alive.mkdir()
+    foreign = tmp_path / "fmu_unrelated"
+    foreign.mkdir()
+    monkeypatch.setattr(component, "_swept", set())
+    with FmuComponent("plant", native_fmu_dir / "OrthoglidePlant.fmu") as plant:
+        assert Path(plant._unzip_dir).name.startswith(f"{component._PREFIX}{os.getpid()}-")
+    assert not left.exists() and alive.exists() and foreign.exists()
