@@ -1,14 +1,14 @@
 """The master's loop in C: the same plan, the same FMI calls in the same order, without a Python
-call per FMI call.
+call per FMI call (FMI 2.0 and FMI 3.0 co-simulation FMUs).
 
 :class:`~orchestration.master.Master` builds the exchange of a communication point as a list of
 operations (read outputs into cache slots, set inputs from them) and runs it, step after step, in
 Python (its ``_loop``). For native FMUs that loop is most of a run: about 13 µs per step of three
 FMUs here, against a few µs for the FMUs' own arithmetic. ``c/plan_loop.c`` executes the same plan
-over FMI 2.0 instances through their function pointers; the values are those of the Python loop
+over the instances through their function pointers; the values are those of the Python loop
 to the bit (tests/orchestration/test_c_loop.py). It is compiled once into the user's cache
-(``$XDG_CACHE_HOME/orthoglide-fmi``, or ``~/.cache``) with the system C compiler; without one,
-or for FMI 3.0 FMUs, the master keeps its Python loop.
+(``$XDG_CACHE_HOME/orthoglide-fmi``, or ``~/.cache``) with the system C compiler; without one
+the master keeps its Python loop.
 
 The loop runs in chunks of steps, so that progress is reported and Ctrl-C is seen between chunks.
 """
@@ -25,17 +25,19 @@ from ctypes import CDLL, POINTER, Structure, c_double, c_int, c_uint, c_void_p, 
 from pathlib import Path
 from typing import Sequence
 
+from .component import FmuError
+
 __all__ = ["c_loop_library", "CLoop", "MAX_VALUES"]
 
 SOURCE = Path(__file__).parent / "c" / "plan_loop.c"
 MAX_VALUES = 256  # values of one operation (MAX_VALUES in plan_loop.c)
 _KINDS = {"read": 0, "write": 1}
-_STEP_FAILED = 2
+_STEP_FAILED, _TERMINATED = 2, 3  # plan_result.failed_kind of a failed do-step, of an FMI 3 terminate request
 CHUNK_STEPS = 2000  # steps per C call without a progress display: Ctrl-C is seen within ~10 ms
 
 
 class _Op(Structure):
-    _fields_ = [("kind", c_int), ("function", c_void_p), ("instance", c_void_p), ("count", c_int),
+    _fields_ = [("kind", c_int), ("fmi_major", c_int), ("function", c_void_p), ("instance", c_void_p), ("count", c_int),
                 ("vrs", POINTER(c_uint)), ("slots", POINTER(c_int))]
 
 
@@ -70,7 +72,8 @@ def c_loop_library() -> tuple[CDLL | None, str]:
             return None, f"cannot build the master's C loop: {err}"
     library = CDLL(str(target))
     library.plan_run.restype = c_int
-    library.plan_run.argtypes = [POINTER(_Op), c_int, POINTER(_Op), c_int, POINTER(c_void_p), POINTER(c_void_p), c_int,
+    library.plan_run.argtypes = [POINTER(_Op), c_int, POINTER(_Op), c_int, POINTER(c_int), POINTER(c_void_p),
+                                 POINTER(c_void_p), c_int,
                                  POINTER(c_double), c_int, c_void_p, c_double, c_double, c_int, c_int, c_int,
                                  POINTER(_Result)]
     return library, ""
@@ -81,7 +84,7 @@ def _address(function) -> int:
 
 
 class CLoop:
-    """One run's plan as C structures over instantiated FMI 2.0 components.
+    """One run's plan as C structures over instantiated FMI 2.0 and 3.0 components.
 
     ``first`` and ``plan`` are the operations ``(kind, component, value references, cache slots)``
     of the first and of every later communication point; ``components`` the step order.
@@ -93,7 +96,8 @@ class CLoop:
         self.first, self.n_first = self._ops(first)
         self.plan, self.n_plan = self._ops(plan)
         self._plans = {id(self.first): list(first), id(self.plan): list(plan)}
-        functions = [c._raw("fmi2DoStep") for c in self.components]
+        functions = [c._raw(c._calls["do_step"]) for c in self.components]
+        self.step_versions = (c_int * len(functions))(*[c.fmi_major for c in self.components])
         self.step_functions = (c_void_p * len(functions))(*[_address(f) for f, _ in functions])
         self.instances = (c_void_p * len(functions))(*[instance for _, instance in functions])
         self.cache = (c_double * max(1, width))()
@@ -102,18 +106,19 @@ class CLoop:
     def _ops(self, operations):
         ops = (_Op * max(1, len(operations)))()
         for op, (kind, component, vrs, slots) in zip(ops, operations):
-            function, instance = component._raw("fmi2GetReal" if kind == "read" else "fmi2SetReal")
+            function, instance = component._raw(component._calls["get_real" if kind == "read" else "set_real"])
             vr_array, slot_array = (c_uint * len(vrs))(*vrs), (c_int * len(slots))(*slots)
             self._keep += [vr_array, slot_array]
-            op.kind, op.function, op.instance, op.count = _KINDS[kind], _address(function), instance, len(vrs)
+            op.kind, op.fmi_major, op.function = _KINDS[kind], component.fmi_major, _address(function)
+            op.instance, op.count = instance, len(vrs)
             op.vrs, op.slots = vr_array, slot_array
         return ops, len(operations)
 
     def run(self, rows, t0: float, h: float, k_from: int, k_to: int, steps: int) -> int:
         """Steps ``k_from``..``k_to`` into ``rows`` (a C-contiguous float64 array of steps + 1 rows);
         returns the rows recorded. Raises the FmuError of the failed call, as the Python loop does."""
-        status = self.library.plan_run(self.first, self.n_first, self.plan, self.n_plan, self.step_functions,
-                                       self.instances, len(self.components), self.cache, self.width,
+        status = self.library.plan_run(self.first, self.n_first, self.plan, self.n_plan, self.step_versions,
+                                       self.step_functions, self.instances, len(self.components), self.cache, self.width,
                                        rows.ctypes.data, t0, h, k_from, k_to, steps, self.result)
         if status:
             self._raise(t0, h)
@@ -124,10 +129,13 @@ class CLoop:
         t = t0 + r.step * h
         for component in self.components:
             component.time = t
-        if r.failed_kind == _STEP_FAILED:
-            component, call = self.components[r.failed_index], "fmi2DoStep"
+        if r.failed_kind in (_STEP_FAILED, _TERMINATED):
+            component = self.components[r.failed_index]
+            call = component._calls["do_step"]
+            if r.failed_kind == _TERMINATED:  # as the Python loop's FMI 3 stepper says it
+                raise FmuError(component.name, call, t, "the FMU set terminateSimulation", component.log)
         else:
             operations = self._plans[id(self.first) if r.step == 0 else id(self.plan)]
             kind, component, _, _ = operations[r.failed_index]
-            call = "fmi2GetReal" if kind == "read" else "fmi2SetReal"
+            call = component._calls["get_real" if kind == "read" else "set_real"]
         component._status(call, r.status)

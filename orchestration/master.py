@@ -98,7 +98,7 @@ class Master:
         runs in one process load each FMU once; every run still gets fresh instances).
     loop : {"auto", "c", "python"}
         Who runs the communication steps: ``"python"`` the loop of :meth:`_run_in_python`; ``"c"``
-        the same loop compiled (:mod:`.c_loop`: FMI 2.0 FMUs, a C compiler; equal to the bit);
+        the same loop compiled (:mod:`.c_loop`, built with the system C compiler; equal to the bit);
         ``"auto"`` (default) C where it can, else Python.
     """
 
@@ -283,16 +283,14 @@ class Master:
                 progress(k + 1, steps)
 
     def _c_loop(self, ports, first, plan, width):
-        """The same loop in C (:mod:`.c_loop`) when every FMU is FMI 2.0 and the library is there."""
+        """The same loop in C (:mod:`.c_loop`) when its library is there."""
         if self.loop == "python":
             return None
         library, reason = c_loop_library()
-        fmi2 = all(p.component.fmi_major == 2 for p in ports)
         small = all(len(op[2]) <= MAX_VALUES for op in (*first, *plan))
-        if library is None or not fmi2 or not small:
+        if library is None or not small:
             if self.loop == "c":
-                why = reason or ("an FMU is not FMI 2.0" if not fmi2 else f"an exchange of over {MAX_VALUES} values")
-                raise ValueError(f"loop = 'c' is not available: {why}")
+                raise ValueError(f"loop = 'c' is not available: {reason or f'an exchange of over {MAX_VALUES} values'}")
             return None
         return CLoop(library, first, plan, [p.component for p in ports], width)
 

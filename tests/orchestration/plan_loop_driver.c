@@ -1,6 +1,8 @@
-/* A C driver of orchestration/c/plan_loop.c over two small FMI 2.0-like instances, built by
- * tests/orchestration/test_c_loop.py under -fsanitize=address,undefined: a counter whose output
- * feeds an accumulator's input (ordered exchange), checked row by row; then a step that fails.
+/* A C driver of orchestration/c/plan_loop.c over two small FMI-like instances, built by
+ * tests/orchestration/test_c_loop.py under -fsanitize=address,undefined: a counter (FMI 2.0
+ * signatures) whose output feeds an accumulator's input (ordered exchange), checked row by row,
+ * with the accumulator on FMI 2.0 and on FMI 3.0 signatures; then a step that fails, and an FMI 3.0
+ * step that asks to terminate.
  * Prints "ok" and exits 0, or names the first difference and exits 1. */
 #include <stdio.h>
 
@@ -32,6 +34,16 @@ static int toy_set(void *instance, const unsigned int vr[], size_t nvr, const do
     return 0;
 }
 
+static int toy_get3(void *instance, const unsigned int vr[], size_t nvr, double value[], size_t nvalues)
+{
+    return nvalues == nvr ? toy_get(instance, vr, nvr, value) : 3;
+}
+
+static int toy_set3(void *instance, const unsigned int vr[], size_t nvr, const double value[], size_t nvalues)
+{
+    return nvalues == nvr ? toy_set(instance, vr, nvr, value) : 3;
+}
+
 static int counter_step(void *instance, double time, double h, int no_prior)
 {
     toy *t = instance;
@@ -48,58 +60,95 @@ static int accumulator_step(void *instance, double time, double h, int no_prior)
     return ++t->steps == t->fail_at ? 3 : 0;
 }
 
+/* FMI 3.0 accumulator: fail_at counts as a request to terminate (status OK, terminate = true) */
+static int accumulator_step3(void *instance, double time, double h, bool no_prior, bool *event_needed,
+                             bool *terminate, bool *early_return, double *last_time)
+{
+    toy *t = instance;
+    int status = accumulator_step(instance, time, h, no_prior);
+    *event_needed = *early_return = false;
+    *last_time = time + h;
+    *terminate = t->steps == t->fail_at;
+    return status == 3 ? 0 : status;
+}
+
 #define STEPS 50
 #define WIDTH 2
 
-static int run(int fail_at, plan_result *result, double rows[][WIDTH + 1])
+static int run(int fail_at, int accumulator_fmi, plan_result *result, double rows[][WIDTH + 1])
 {
     toy counter = {0.0, 0.0, -1, 0}, accumulator = {0.0, 0.0, -1, 0};
     static const unsigned int out_vr[] = {0}, in_vr[] = {1};
     static const int counter_slot[] = {0}, accumulator_slot[] = {1};
     plan_op plan[3];
     void *steps[2] = {(void *)counter_step, (void *)accumulator_step};
+    const int versions[2] = {2, accumulator_fmi};
+    void *get = accumulator_fmi == 3 ? (void *)toy_get3 : (void *)toy_get;
+    void *set = accumulator_fmi == 3 ? (void *)toy_set3 : (void *)toy_set;
     void *instances[2];
     double cache[WIDTH] = {0.0, 0.0};
+    int status;
     accumulator.fail_at = fail_at;
+    if (accumulator_fmi == 3)
+        steps[1] = (void *)accumulator_step3;
     instances[0] = &counter;
     instances[1] = &accumulator;
-    plan[0] = (plan_op){OP_READ, (void *)toy_get, &counter, 1, out_vr, counter_slot};
-    plan[1] = (plan_op){OP_WRITE, (void *)toy_set, &accumulator, 1, in_vr, counter_slot};
-    plan[2] = (plan_op){OP_READ, (void *)toy_get, &accumulator, 1, out_vr, accumulator_slot};
+    plan[0] = (plan_op){OP_READ, 2, (void *)toy_get, &counter, 1, out_vr, counter_slot};
+    plan[1] = (plan_op){OP_WRITE, accumulator_fmi, set, &accumulator, 1, in_vr, counter_slot};
+    plan[2] = (plan_op){OP_READ, accumulator_fmi, get, &accumulator, 1, out_vr, accumulator_slot};
     /* two chunks, as the master calls it */
-    if (plan_run(plan, 3, plan, 3, steps, instances, 2, cache, WIDTH, &rows[0][0], 0.0, 0.1, 0, 19, STEPS, result))
+    status = plan_run(plan, 3, plan, 3, versions, steps, instances, 2, cache, WIDTH, &rows[0][0], 0.0, 0.1, 0, 19,
+                      STEPS, result);
+    if (status)
+        return status;
+    return plan_run(plan, 3, plan, 3, versions, steps, instances, 2, cache, WIDTH, &rows[0][0], 0.0, 0.1, 20, STEPS,
+                    STEPS, result);
+}
+
+/* the rows of a clean run: row k holds t_k, the counter and the accumulator before step k */
+static int check_rows(double rows[][WIDTH + 1], int fmi)
+{
+    double counter = 0.0, accumulated = 0.0;
+    int k;
+    for (k = 0; k <= STEPS; k++) {
+        if (rows[k][0] != 0.0 + k * 0.1 || rows[k][1] != counter || rows[k][2] != accumulated) {
+            printf("FMI %d, row %d: %.17g %.17g %.17g, expected %.17g %.17g %.17g\n", fmi, k, rows[k][0], rows[k][1],
+                   rows[k][2], k * 0.1, counter, accumulated);
+            return 1;
+        }
+        accumulated += counter * 0.1; /* the accumulator steps on the input set at t_k */
+        counter += 0.1;
+    }
+    return 0;
+}
+
+static int check_failure(const plan_result *r, int status, int expected_status, int expected_kind)
+{
+    if (status != expected_status || r->failed_kind != expected_kind || r->failed_index != 1 || r->step != 29 ||
+        r->rows != 30) {
+        printf("failure: status %d kind %d index %d step %d rows %d\n", status, r->failed_kind, r->failed_index,
+               r->step, r->rows);
         return 1;
-    return plan_run(plan, 3, plan, 3, steps, instances, 2, cache, WIDTH, &rows[0][0], 0.0, 0.1, 20, STEPS, STEPS,
-                    result);
+    }
+    return 0;
 }
 
 int main(void)
 {
     static double rows[STEPS + 1][WIDTH + 1];
     plan_result result;
-    int k;
-    if (run(-1, &result, rows) != 0 || result.rows != STEPS + 1 || result.failed_kind != -1) {
-        printf("a clean run failed: status, rows %d, kind %d\n", result.rows, result.failed_kind);
-        return 1;
-    }
-    {
-        double counter = 0.0, accumulated = 0.0;
-        for (k = 0; k <= STEPS; k++) {
-            if (rows[k][0] != 0.0 + k * 0.1 || rows[k][1] != counter || rows[k][2] != accumulated) {
-                printf("row %d: %.17g %.17g %.17g, expected %.17g %.17g %.17g\n", k, rows[k][0], rows[k][1], rows[k][2],
-                       k * 0.1, counter, accumulated);
-                return 1;
-            }
-            accumulated += counter * 0.1; /* the accumulator steps on the input set at t_k */
-            counter += 0.1;
+    int fmi;
+    for (fmi = 2; fmi <= 3; fmi++) {
+        if (run(-1, fmi, &result, rows) != 0 || result.rows != STEPS + 1 || result.failed_kind != -1) {
+            printf("FMI %d: a clean run failed (rows %d, kind %d)\n", fmi, result.rows, result.failed_kind);
+            return 1;
         }
+        if (check_rows(rows, fmi))
+            return 1;
     }
-    if (run(30, &result, rows) != 3 || result.failed_kind != 2 || result.failed_index != 1 || result.step != 29 ||
-        result.rows != 30 || result.status != 3) {
-        printf("the failing step: kind %d index %d step %d rows %d status %d\n", result.failed_kind,
-               result.failed_index, result.step, result.rows, result.status);
+    if (check_failure(&result, run(30, 2, &result, rows), 3, FAILED_STEP) ||
+        check_failure(&result, run(30, 3, &result, rows), -1, FAILED_TERMINATE))
         return 1;
-    }
     printf("ok\n");
     return 0;
 }

@@ -1,5 +1,6 @@
 """The master's loop in C (orchestration.c_loop) against its Python loop: the same rows to the bit,
-the same error at the same step with the same partial rows, progress and the fallbacks."""
+the same error at the same step with the same partial rows (FMI 2.0 and 3.0), progress, and the C
+code itself under the sanitizers."""
 
 from __future__ import annotations
 
@@ -62,12 +63,21 @@ def test_progress_is_reported_in_order_up_to_the_last_step(native_fmu_dir):
     assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:])) and all(n == steps for _, n in seen)
 
 
-def test_fmi3_fmus_keep_the_python_loop_and_c_is_refused(native_fmi3_fmu_dir):
-    scenario = Scenario(controller="ctc", trajectory="hold", stop_time=0.05, fmu_dir=str(native_fmi3_fmu_dir))
-    spec, stop = build_system(scenario)
-    assert Master(spec, TE).run(stop).ok  # auto: the Python loop
-    with pytest.raises(ValueError, match="not FMI 2.0"):
-        Master(spec, TE, loop="c").run(stop)
+@pytest.mark.parametrize("exchange", ["ordered", "jacobi"])
+def test_fmi3_fmus_in_the_c_loop_equal_the_python_loop(native_fmi3_fmu_dir, exchange):
+    scenario = Scenario(controller="gpc", trajectory="triangle", max_acceleration=3.0, stop_time=0.3,
+                        noise_variance=1e-9, seed=5, exchange=exchange, fmu_dir=str(native_fmi3_fmu_dir))
+    python, c = _both(scenario)
+    assert python.ok and c.ok, (python.error, c.error)
+    assert np.array_equal(python.data, c.data) and len(c.data) == 121
+
+
+def test_a_failing_fmi3_step_is_the_same_error_in_both_loops(native_fmi3_fmu_dir):
+    falling = Scenario(controller="gpc", trajectory="hold", stop_time=1.0, params={"controller.force_limit": 1e-3},
+                       fmu_dir=str(native_fmi3_fmu_dir))
+    python, c = _both(falling)
+    assert isinstance(c.error, FmuError) and c.error.call == "fmi3DoStep"
+    assert str(python.error) == str(c.error) and np.array_equal(python.data, c.data)
 
 
 def test_an_unknown_loop_is_named():
