@@ -163,3 +163,17 @@ def test_host_run_command_reports_errors_with_exit_code_1(tmp_path, capsys):
     args = parser.parse_args(["host-run", str(bad), "--host", "libcosim", "--proxy", "--out",
                               str(tmp_path / "x.csv")])
     assert args.func(args) == 1
+
+
+@pytest.mark.parametrize("host", ["ecos", "libcosim"])
+def test_a_host_run_leaves_no_files_behind(host, host_cases, tmp_path, monkeypatch):
+    """The hosts unzip the SSP and its FMUs into their temporary folder (ecos 0.7.2 never removes
+    its copy of the SSP): the driver gives them one inside its own, removed after the run."""
+    require_host(host)
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))
+    ssp, _ = host_cases["ctc"]
+    run = run_host(host, ssp, timeout=120)
+    assert len(run.data) == 41
+    assert list(scratch.iterdir()) == []

@@ -176,6 +176,18 @@ def csv_config(columns: list[str]) -> str:
     return "\n".join(lines)
 
 
+def host_scratch(prefix: str):
+    """A temporary folder for one host run (removed afterwards), where our master unzips FMUs: a
+    memory file system when there is a usable one (``orchestration.component._unzip_root``; the
+    user's ``$TMPDIR`` or ``$ORTHOGLIDE_UNZIP_DIR`` first). The host gets its subfolder ``tmp`` as
+    ``TMPDIR``: ecos and libcosim unzip the SSP and every FMU into their temporary folder, and
+    ecos 0.7.2 leaves its copy of the SSP there after every run (measured: one
+    ``ecos_ssp_<uuid>`` folder of 0.7 MB per run)."""
+    from orchestration.component import _unzip_root
+
+    return tempfile.TemporaryDirectory(prefix=prefix, dir=_unzip_root())
+
+
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     with open(path) as handle:
         header = [h.strip() for h in handle.readline().split(",")]
@@ -202,8 +214,9 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
              "CSV of the columns read only (--csvConfig); FMUs stepped in turn (--noParallel)"]
     if run_steps != steps:
         notes.append(f"ran {run_steps} steps (ecos crashes below {MIN_STEPS}), kept {steps}")
-    with tempfile.TemporaryDirectory(prefix="orthoglide-ecos-") as tmp:
+    with host_scratch("orthoglide-ecos-") as tmp:
         tmp = Path(tmp)
+        (tmp / "tmp").mkdir()
         if proxy or remote:
             target = _proxied_copy(ssp, tmp / "system", remote)
             csv = tmp / "system.csv"
@@ -220,6 +233,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
                    "--csvConfig", str(config), "--noParallel"]
         env = (clean_environment([proxyfmu.parent, _tools_dir()]) if clean
                else native_environment(extra_path=[proxyfmu.parent]))
+        env["TMPDIR"] = str(tmp / "tmp")  # its unzipped copies, removed with ours (host_scratch)
         if clean:
             notes.append("clean environment: " + " ".join(f"{k}={v}" for k, v in env.items()))
         with one_cpu() as cpu:  # ecos's thread pools cost more than they spread (affinity.py)

@@ -59,12 +59,15 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         raise HostError(HOST, f"step size {h!r} s is not a whole number of nanoseconds")
     if clean:
         return _run_c_host(ssp, system, h, steps, step_ns, timeout)
-    with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
+    from .ecos import host_scratch
+
+    with host_scratch("orthoglide-libcosim-") as tmp:
+        (Path(tmp) / "tmp").mkdir()
         result = Path(tmp) / "result.npz"
         columns = ",".join(system.columns)
         command = [sys.executable, "-m", "orthoglide.interop.hosts.libcosim", str(ssp), str(result), str(step_ns),
                    str(steps), columns]
-        output, wall = run_process(HOST, command, tmp, _env(), timeout)
+        output, wall = run_process(HOST, command, tmp, {**_env(), "TMPDIR": str(Path(tmp) / "tmp")}, timeout)
         if not result.exists():
             raise HostError(HOST, "libcosim wrote no result", output)
         with np.load(result, allow_pickle=False) as npz:
@@ -142,8 +145,11 @@ def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: 
     from .common import clean_environment
 
     host = c_host()
-    env = clean_environment()
-    with tempfile.TemporaryDirectory(prefix="orthoglide-libcosim-") as tmp:
+    from .ecos import host_scratch
+
+    with host_scratch("orthoglide-libcosim-") as tmp:
+        (Path(tmp) / "tmp").mkdir()
+        env = {**clean_environment(), "TMPDIR": str(Path(tmp) / "tmp")}  # its unzipped copies (host_scratch)
         result = Path(tmp) / "result.bin"
         command = [str(host), str(ssp), str(step_ns), str(steps), str(result), *system.columns]
         output, wall = run_process(HOST, command, tmp, env, timeout)
@@ -154,7 +160,8 @@ def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: 
         raise HostError(HOST, f"expected {steps + 1} x {len(system.columns)} samples, got {data.shape}", output)
     time = system.start_time + h * np.arange(steps + 1)
     notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
-             "libcosim's C library (libcosimc) in a C host, clean environment (no variable inherited)",
+             "libcosim's C library (libcosimc) in a C host, clean environment (no variable inherited; "
+             "TMPDIR set to the run's own temporary folder)",
              "host kept on the CPU it started on (sched_setaffinity)"]
     return HostRun(HOST, ["time", *system.columns], np.column_stack([time, data]), command, wall, notes)
 
