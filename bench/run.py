@@ -162,10 +162,7 @@ def native_against_python(repeat: int) -> dict:
                         "native_over_passthrough": {c: r["us_per_step_master"] / floor["us_per_step_master"]
                                                     for c, r in loop.items()}}
     out["hosts"] = {flavour: hosts_against_master(flavour) for flavour in ("python", "native")}
-    for host in ("ecos", "libcosim"):
-        a, b = out["hosts"]["python"].get(f"{host}_s"), out["hosts"]["native"].get(f"{host}_s")
-        if isinstance(a, float) and isinstance(b, float):
-            out["hosts"][f"{host}_speedup"] = a / b
+    out["hosts"].update(host_ratios(out["hosts"]["python"], out["hosts"]["native"]))
     out["montecarlo"] = {flavour: montecarlo(flavour, MONTECARLO_SAMPLES) for flavour in ("python", "native")}
     if all("runs_per_second" in out["montecarlo"][f] for f in ("python", "native")):
         out["montecarlo"]["throughput_ratio"] = (out["montecarlo"]["native"]["runs_per_second"]
@@ -195,13 +192,43 @@ def montecarlo(flavour: str, samples: int) -> dict:
             "wall_s": float(found.group(3)), "runs_per_second": float(found.group(4))}
 
 
-def hosts_against_master(flavour: str = "python") -> dict:
-    """Wall time of the same SSP (GPC, triangle 1 m/s²) in ecos and libcosim vs our Jacobi master.
+HOST_SHORT_STOP_S = 0.025  # [s] 10 steps: the fewest ecos runs (it crashes below), the fixed cost
+HOST_LONG_STOP_S = 20.0  # [s] 8000 steps: the per-step cost outweighs the fixed one
 
-    Each host runs as a subprocess (its start-up included), our master in this process (FMU loading
-    included); all on one process, so this compares whole runs, not loops. ``flavour`` native: the
-    native SSP, the hosts in a clean environment (libcosim through its C library).
+
+def host_start_up(host: str, flavour: str) -> float:
+    """Best-of-3 wall time [s] of the bare start of ``host``'s process, nothing simulated: ecos
+    ``--version``; the C host of libcosim printing its usage (libcosimc.so loaded); for the pythonfmu
+    flavour of libcosim, the Python child importing libcosimpy and numpy."""
+    import subprocess
+    import sys
+
+    from orthoglide.interop.hosts import ecos, libcosim
+    from orthoglide.interop.hosts.common import clean_environment, native_environment
+
+    if host == "ecos":
+        command, env = [str(ecos.binaries()[0]), "--version"], (clean_environment() if flavour == "native"
+                                                                 else native_environment())
+    elif flavour == "native":
+        command, env = [str(libcosim.c_host())], clean_environment()
+    else:
+        command, env = [sys.executable, "-c", "import libcosimpy.CosimExecution, numpy"], None
+    return _best(lambda: subprocess.run(command, env=env, capture_output=True), 3)
+
+
+def hosts_against_master(flavour: str = "python", repeat: int = 3) -> dict:
+    """Wall time of the same SSP (GPC, triangle 1 m/s², Jacobi) in ecos and libcosim vs our Jacobi
+    master, best of ``repeat``; every host run is a subprocess, its start-up included, our master runs
+    in this process (FMU loading included).
+
+    Per host: ``{host}_s`` the whole default run (1.76 s simulated, 704 steps); ``{host}_short_s`` and
+    ``{host}_long_s`` the same SSP stopped at HOST_SHORT_STOP_S and HOST_LONG_STOP_S; from those the cost
+    of one step ``{host}_us_per_step`` = (long - short) / (steps difference) and the fixed cost
+    ``{host}_fixed_s`` = short - its steps x that (start-up, unpacking, loading, initialisation, result);
+    ``{host}_start_up_s`` the bare process start (:func:`host_start_up`). ``flavour`` native: the native
+    SSP, the hosts in a clean environment (libcosim through its C library).
     """
+    import os
     import tempfile
 
     from orchestration import Master
@@ -215,14 +242,41 @@ def hosts_against_master(flavour: str = "python") -> dict:
                   fmu_dir=flavour_dir(ROOT / "fmus", flavour))
     spec, stop = build_system(sc)
     master = Master(spec, 2.5e-3, exchange="jacobi")
-    out = {"simulated_s": stop, "our_master_s": _best(lambda: master.run(stop), 3)}
+    h = 2.5e-3
+    out = {"simulated_s": stop, "load_average_1min_before": os.getloadavg()[0], "repeat": repeat,
+           "our_master_s": _best(lambda: master.run(stop), repeat),
+           "short_stop_s": HOST_SHORT_STOP_S, "long_stop_s": HOST_LONG_STOP_S}
+    clean = flavour == "native"
     with tempfile.TemporaryDirectory() as tmp:
         ssp = export_ssp(sc, Path(tmp) / "gpc.ssp", host="ecos")
         for host in ("ecos", "libcosim"):
             ok, reason = host_available(host)
-            clean = flavour == "native"
-            out[f"{host}_s"] = (min(run_host(host, ssp, clean=clean).wall_time_s for _ in range(3)) if ok
-                                else f"not measured: {reason}")
+            if not ok:
+                out[f"{host}_s"] = f"not measured: {reason}"
+                continue
+
+            def best(stop_time):
+                return min(run_host(host, ssp, stop_time=stop_time, clean=clean).wall_time_s for _ in range(repeat))
+
+            out[f"{host}_s"] = best(None)
+            short, long = best(HOST_SHORT_STOP_S), best(HOST_LONG_STOP_S)
+            per_step = (long - short) / round((HOST_LONG_STOP_S - HOST_SHORT_STOP_S) / h)
+            out.update({f"{host}_short_s": short, f"{host}_long_s": long, f"{host}_us_per_step": per_step * 1e6,
+                        f"{host}_fixed_s": short - round(HOST_SHORT_STOP_S / h) * per_step,
+                        f"{host}_start_up_s": host_start_up(host, flavour)})
+    return out
+
+
+def host_ratios(python: dict, native: dict) -> dict:
+    """pythonfmu over native for each host figure both sides have: ``{host}_speedup`` (whole default
+    run), ``{host}_speedup_long`` (20 s), ``{host}_speedup_per_step``, ``{host}_fixed_ratio``."""
+    out = {}
+    for host in ("ecos", "libcosim"):
+        for key, name in (("s", "speedup"), ("long_s", "speedup_long"), ("us_per_step", "speedup_per_step"),
+                          ("fixed_s", "fixed_ratio")):
+            a, b = python.get(f"{host}_{key}"), native.get(f"{host}_{key}")
+            if isinstance(a, float) and isinstance(b, float) and b > 0:
+                out[f"{host}_{name}"] = a / b
     return out
 
 
