@@ -1,14 +1,13 @@
 """Closed loops of the paper campaign's scenarios, all-native FMUs against all-pythonfmu FMUs,
 through our master: max |Δq| <= 1e-9 m on the actuator positions.
 
-The default run takes a representative subset (the three controllers, triangle and circle, low
-and high acceleration, noisy and clean, the load step, a trade-off RGPC given by ``rst_file``, and
-a Jacobi exchange with the one-sample-delay designs). ``ORTHOGLIDE_NATIVE_FULL=1`` runs every
-scenario of ``orthoglide campaign paper`` (87 runs per flavour).
+Every scenario of ``orthoglide campaign paper`` (87 runs per flavour: the three controllers,
+triangle and circle, every acceleration, noisy and clean, the load steps, the trade-off RGPCs given
+by ``rst_file``), plus a Jacobi exchange with the one-sample-delay designs: about 10 s here since
+the master's loop runs in C.
 """
 
 import dataclasses
-import os
 
 import numpy as np
 import pytest
@@ -16,9 +15,6 @@ import pytest
 from orthoglide.campaigns.paper import paper_jobs
 from orthoglide.simulation.runner import run_scenario
 
-SUBSET = ("triangle_ctc_a5_noisy", "circle_gpc_a3_noisy", "triangle_rgpc_a1_clean", "circle_rgpc_a5_noisy",
-          "load_ctc_clean", "load_gpc_noisy", "load_rgpc_noisy", "tradeoff2_triangle_noisy")
-FULL = os.environ.get("ORTHOGLIDE_NATIVE_FULL") == "1"
 Q_TOLERANCE = 1e-9  # [m]
 
 
@@ -45,14 +41,9 @@ def max_q_difference(scenario, fmu_dir, native_fmu_dir):
     return dq, max(float(np.ptp(python.column(c))) for c in q)
 
 
-@pytest.mark.parametrize("key", SUBSET + (JACOBI,))
-def test_native_closed_loop_equals_the_python_one(scenarios, fmu_dir, native_fmu_dir, key):
-    dq, moved = max_q_difference(scenarios[key], fmu_dir, native_fmu_dir)
-    assert dq <= Q_TOLERANCE
-    assert moved > 1e-4  # the loop moved (tracking) or was pushed (load step): not two rests compared
-
-
-@pytest.mark.skipif(not FULL, reason="the whole paper campaign twice (~3 min): set ORTHOGLIDE_NATIVE_FULL=1")
 def test_every_paper_scenario(scenarios, fmu_dir, native_fmu_dir):
-    worst = {key: max_q_difference(sc, fmu_dir, native_fmu_dir)[0] for key, sc in scenarios.items()}
-    assert max(worst.values()) <= Q_TOLERANCE, {k: v for k, v in worst.items() if v > Q_TOLERANCE}
+    results = {key: max_q_difference(sc, fmu_dir, native_fmu_dir) for key, sc in scenarios.items()}
+    assert len(results) == 88
+    assert not {k: dq for k, (dq, _) in results.items() if dq > Q_TOLERANCE}
+    # every loop moved (tracking) or was pushed (load step): not two rests compared
+    assert not {k: moved for k, (_, moved) in results.items() if moved <= 1e-4}
