@@ -21,6 +21,7 @@ import json
 import shutil
 import tempfile
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -29,7 +30,7 @@ from .interface import new_token, native_model_description, read_interface, vari
 from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
 
 __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_source_hash", "stage_sources",
-           "BUILD_INFO_FILE", "FMI2_HEADERS"]
+           "BUILD_INFO_FILE", "FMI2_HEADERS", "FmiVariant", "FMI2"]
 
 BUILD_INFO_FILE = "orthoglide_build.json"  # same name as fmu_support.build_info.BUILD_INFO_FILE
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -95,23 +96,51 @@ with FMPy. C files: {', '.join(c_files)}.
 """
 
 
-def stage_sources(model: NativeModel, interface, token: str, sources: Path) -> list[str]:
+@dataclass(frozen=True)
+class FmiVariant:
+    """What differs between the FMI 2.0 and the FMI 3.0 build of a native FMU: the layer's C
+    folder and headers, the binary folders, what else ``sources/`` holds, the modelDescription,
+    and the names in messages, manifest and output folder."""
+
+    name: str  # in messages and temporary folders: "FMI 2", "FMI 3"
+    folder: str  # default output folder in the pythonfmu FMU folder
+    shared_folders: tuple[str, ...]  # C folders of native/ besides the model's own
+    headers: tuple[str, ...]  # FMPy's standard headers copied into sources/
+    platforms: tuple[str, str]  # binary folders: linux, windows
+    readme: Callable[[str, list[str]], str]  # README.txt of sources/ (model identifier, C files)
+    model_description: Callable[..., bytes]  # (interface, token, C files) -> modelDescription.xml
+    extra_sources: Callable[[str, list[str], Path], None] | None = None  # more files in sources/
+    build_info: tuple[tuple[str, str], ...] = ()  # more keys of resources/orthoglide_build.json and the manifest
+
+
+def _fmi2_description(interface, token: str, c_files: list[str]) -> bytes:
+    return native_model_description(interface, token, c_files, generation_tool="orthoglide-fmi native_fmus (C99)")
+
+
+FMI2 = FmiVariant("FMI 2", "native", _SHARED_FOLDERS, FMI2_HEADERS, ("linux64", "win64"), _readme, _fmi2_description)
+
+
+def stage_sources(model: NativeModel, interface, token: str, sources: Path, python_fmu: Path,
+                  variant: FmiVariant = FMI2) -> list[str]:
     """Fill ``sources`` with everything needed to compile the model; the C file names."""
     sources.mkdir(parents=True, exist_ok=True)
-    for path in _model_files(model):
+    for path in _model_files(model, variant.shared_folders):
         shutil.copy2(path, sources / path.name)
-    headers = _fmi_header_dir()
-    for name in FMI2_HEADERS:
-        shutil.copy2(headers / name, sources / name)
+    for name in variant.headers:
+        shutil.copy2(_fmi_header_dir() / name, sources / name)
     (sources / "variables.h").write_text(variables_header(interface, token))
+    if model.sources is not None:  # generated headers (a controller's designs.h)
+        model.sources(python_fmu, sources)
     c_files = sorted(p.name for p in sources.glob("*.c"))
-    (sources / "README.txt").write_text(_readme(model.model_identifier, c_files))
+    (sources / "README.txt").write_text(variant.readme(model.model_identifier, c_files))
+    if variant.extra_sources is not None:
+        variant.extra_sources(model.model_identifier, c_files, sources)
     return c_files
 
 
 def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_hash: str,
-                     win64: bool = True) -> Path:
-    """Build ``dest/<id>.fmu`` from the twin ``python_fmu``; returns its path."""
+                     win64: bool = True, variant: FmiVariant = FMI2) -> Path:
+    """Build ``dest/<id>.fmu`` (FMI 2.0, or ``variant``) from the twin ``python_fmu``; returns its path."""
     interface = read_interface(python_fmu)
     if interface.model_identifier != model.model_identifier:
         raise NativeBuildError(f"{python_fmu} is {interface.model_identifier}, expected {model.model_identifier}")
@@ -119,25 +148,23 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
     token = new_token()
     with tempfile.TemporaryDirectory(prefix=f"native_{identifier}_") as tmp:
         root = Path(tmp) / identifier
-        c_files = stage_sources(model, interface, token, root / "sources")
-        if model.sources is not None:  # generated C files (a header: the C file list is unchanged)
-            model.sources(python_fmu, root / "sources")
-        compile_linux64(root / "sources", root / "binaries" / "linux64" / f"{identifier}.so")
-        if win64 and compile_win64(root / "sources", root / "binaries" / "win64" / f"{identifier}.dll") is None:
+        c_files = stage_sources(model, interface, token, root / "sources", Path(python_fmu), variant)
+        linux, windows = variant.platforms
+        compile_linux64(root / "sources", root / "binaries" / linux / f"{identifier}.so")
+        if win64 and compile_win64(root / "sources", root / "binaries" / windows / f"{identifier}.dll") is None:
             raise NativeBuildError(f"{MINGW} is missing: install gcc-mingw-w64-x86-64 "
                                    "(scripts/install-system-deps.sh) or build with win64=False")
         resources = root / "resources"
         resources.mkdir()
         (resources / BUILD_INFO_FILE).write_text(json.dumps(
-            {"source_hash": interface.source_hash, "flavour": "native", "native_source_hash": native_hash},
-            indent=2) + "\n")
+            {"source_hash": interface.source_hash, "flavour": "native", **dict(variant.build_info),
+             "native_source_hash": native_hash}, indent=2) + "\n")
         if model.resources is not None:
             model.resources(resources)
-        (root / "modelDescription.xml").write_bytes(native_model_description(
-            interface, token, c_files, generation_tool="orthoglide-fmi native_fmus (C99)"))
+        (root / "modelDescription.xml").write_bytes(variant.model_description(interface, token, c_files))
         dest.mkdir(parents=True, exist_ok=True)
         fmu = dest / f"{identifier}.fmu"
-        pack_validated(root, fmu)
+        pack_validated(root, fmu, "" if variant is FMI2 else f" ({variant.name})")
     return fmu
 
 
@@ -161,32 +188,31 @@ def pack_validated(root: Path, fmu: Path, what: str = "") -> None:
 
 def build_native_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str | None = None,
                       only: Iterable[str] | None = None, win64: bool = True,
-                      progress: Callable[[str], None] = print) -> dict:
+                      progress: Callable[[str], None] = print, variant: FmiVariant = FMI2) -> dict:
     """Build the native twins of the pythonfmu FMUs in ``python_fmu_dir`` into ``out_dir``
-    (default ``<python_fmu_dir>/native``) and write ``manifest.json`` there.
+    (default ``<python_fmu_dir>/native``, or ``variant``'s folder) and write ``manifest.json`` there.
 
     A model whose twin is missing is an error; ``only`` restricts the build to some identifiers.
     """
     python_fmu_dir = Path(python_fmu_dir)
-    out_dir = Path(out_dir) if out_dir is not None else python_fmu_dir / "native"
-    wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
+    out_dir = Path(out_dir) if out_dir is not None else python_fmu_dir / variant.folder
     unknown = set(only or ()) - {m.model_identifier for m in NATIVE_MODELS}
     if unknown:
         raise NativeBuildError(f"unknown native FMU(s) {sorted(unknown)}; available: "
                                f"{[m.model_identifier for m in NATIVE_MODELS]}")
+    wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
     native_hash = native_source_hash()
-    manifest = {"native_source_hash": native_hash, "fmus": {}}
+    manifest = {**dict(variant.build_info), "native_source_hash": native_hash, "fmus": {}}
     with tempfile.TemporaryDirectory(prefix="native_build_") as tmp:
         staging = Path(tmp)
         for model in wanted:
             twin = python_fmu_dir / f"{model.model_identifier}.fmu"
             if not twin.is_file():
                 raise NativeBuildError(f"{twin} is missing: build the pythonfmu FMUs first (orthoglide build)")
-            fmu = build_native_fmu(model, twin, staging, native_hash, win64=win64)
+            fmu = build_native_fmu(model, twin, staging, native_hash, win64=win64, variant=variant)
             manifest["source_hash"] = read_interface(twin).source_hash
-            manifest["fmus"][model.model_identifier] = {"file": fmu.name, "folder": model.folder,
-                                                        "win64": win64}
-            progress(f"built native/{fmu.name}")
+            manifest["fmus"][model.model_identifier] = {"file": fmu.name, "folder": model.folder, "win64": win64}
+            progress(f"built {variant.folder}/{fmu.name}")
         out_dir.mkdir(parents=True, exist_ok=True)
         for fmu in staging.glob("*.fmu"):
             shutil.move(str(fmu), out_dir / fmu.name)

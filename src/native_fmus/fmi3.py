@@ -20,20 +20,16 @@ A failed build leaves the previous FMI 3 FMUs untouched; every FMU must pass
 
 from __future__ import annotations
 
-import json
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Callable, Iterable
 from xml.etree import ElementTree as ET
 
-from .build import (BUILD_INFO_FILE, NativeBuildError, _fmi_header_dir, _model_files, native_source_hash,
-                    pack_validated)
-from .compiler import COMMON_FLAGS, MINGW, compile_linux64, compile_win64
-from .interface import Interface, new_token, read_interface, variables_header
-from .models import NATIVE_MODELS, NativeModel
+from .build import FmiVariant, NativeBuildError, build_native_fmu, build_native_fmus
+from .compiler import COMMON_FLAGS
+from .interface import Interface
+from .models import NativeModel
 
-__all__ = ["FMI3_HEADERS", "FMI3_FOLDER", "FMI3_PLATFORMS", "fmi3_model_description", "build_description",
+__all__ = ["FMI3_HEADERS", "FMI3_FOLDER", "FMI3_PLATFORMS", "FMI3", "fmi3_model_description", "build_description",
            "build_native_fmi3_fmu", "build_native_fmi3_fmus", "TIME_VARIABLE"]
 
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
@@ -172,51 +168,23 @@ with FMPy. C files: {', '.join(c_files)}.
 """
 
 
-def _stage_sources(model: NativeModel, interface: Interface, token: str, python_fmu: Path,
-                   sources: Path) -> list[str]:
-    sources.mkdir(parents=True, exist_ok=True)
-    for path in _model_files(model, _SHARED_FOLDERS):
-        shutil.copy2(path, sources / path.name)
-    for name in FMI3_HEADERS:
-        shutil.copy2(_fmi_header_dir() / name, sources / name)
-    (sources / "variables.h").write_text(variables_header(interface, token))
-    if model.sources is not None:  # generated headers (a controller's designs.h)
-        model.sources(python_fmu, sources)
-    c_files = sorted(p.name for p in sources.glob("*.c"))
-    (sources / "README.txt").write_text(_readme(model.model_identifier, c_files))
-    (sources / "buildDescription.xml").write_bytes(build_description(model.model_identifier, c_files))
-    return c_files
+def _build_description_file(model_identifier: str, c_files: list[str], sources: Path) -> None:
+    (sources / "buildDescription.xml").write_bytes(build_description(model_identifier, c_files))
+
+
+def _description(interface: Interface, token: str, c_files: list[str]) -> bytes:
+    return fmi3_model_description(interface, token, generation_tool="orthoglide-fmi native_fmus (C99, FMI 3.0 layer)")
+
+
+FMI3 = FmiVariant("FMI 3", FMI3_FOLDER, _SHARED_FOLDERS, FMI3_HEADERS,
+                  (FMI3_PLATFORMS["linux"], FMI3_PLATFORMS["windows"]), _readme, _description,
+                  extra_sources=_build_description_file, build_info=(("fmi_version", "3.0"),))
 
 
 def build_native_fmi3_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_hash: str,
                           win64: bool = True) -> Path:
     """Build the FMI 3.0 FMU ``dest/<id>.fmu`` from the twin ``python_fmu``; returns its path."""
-    interface = read_interface(python_fmu)
-    if interface.model_identifier != model.model_identifier:
-        raise NativeBuildError(f"{python_fmu} is {interface.model_identifier}, expected {model.model_identifier}")
-    identifier = model.model_identifier
-    token = new_token()
-    with tempfile.TemporaryDirectory(prefix=f"native3_{identifier}_") as tmp:
-        root = Path(tmp) / identifier
-        sources = root / "sources"
-        _stage_sources(model, interface, token, Path(python_fmu), sources)
-        compile_linux64(sources, root / "binaries" / FMI3_PLATFORMS["linux"] / f"{identifier}.so")
-        if win64 and compile_win64(sources, root / "binaries" / FMI3_PLATFORMS["windows"] / f"{identifier}.dll") is None:
-            raise NativeBuildError(f"{MINGW} is missing: install gcc-mingw-w64-x86-64 "
-                                   "(scripts/install-system-deps.sh) or build with win64=False")
-        resources = root / "resources"
-        resources.mkdir()
-        (resources / BUILD_INFO_FILE).write_text(json.dumps(
-            {"source_hash": interface.source_hash, "flavour": "native", "fmi_version": "3.0",
-             "native_source_hash": native_hash}, indent=2) + "\n")
-        if model.resources is not None:
-            model.resources(resources)
-        (root / "modelDescription.xml").write_bytes(fmi3_model_description(
-            interface, token, generation_tool="orthoglide-fmi native_fmus (C99, FMI 3.0 layer)"))
-        dest.mkdir(parents=True, exist_ok=True)
-        fmu = dest / f"{identifier}.fmu"
-        pack_validated(root, fmu, " (FMI 3)")
-    return fmu
+    return build_native_fmu(model, python_fmu, dest, native_hash, win64, FMI3)
 
 
 def build_native_fmi3_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str | None = None,
@@ -224,27 +192,4 @@ def build_native_fmi3_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | 
                            progress: Callable[[str], None] = print) -> dict:
     """Build the FMI 3.0 native FMUs of the pythonfmu twins in ``python_fmu_dir`` into ``out_dir``
     (default ``<python_fmu_dir>/native-fmi3``) and write ``manifest.json`` there."""
-    python_fmu_dir = Path(python_fmu_dir)
-    out_dir = Path(out_dir) if out_dir is not None else python_fmu_dir / FMI3_FOLDER
-    unknown = set(only or ()) - {m.model_identifier for m in NATIVE_MODELS}
-    if unknown:
-        raise NativeBuildError(f"unknown native FMU(s) {sorted(unknown)}; available: "
-                               f"{[m.model_identifier for m in NATIVE_MODELS]}")
-    wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
-    native_hash = native_source_hash()
-    manifest = {"fmi_version": "3.0", "native_source_hash": native_hash, "fmus": {}}
-    with tempfile.TemporaryDirectory(prefix="native3_build_") as tmp:
-        staging = Path(tmp)
-        for model in wanted:
-            twin = python_fmu_dir / f"{model.model_identifier}.fmu"
-            if not twin.is_file():
-                raise NativeBuildError(f"{twin} is missing: build the pythonfmu FMUs first (orthoglide build)")
-            fmu = build_native_fmi3_fmu(model, twin, staging, native_hash, win64=win64)
-            manifest["source_hash"] = read_interface(twin).source_hash
-            manifest["fmus"][model.model_identifier] = {"file": fmu.name, "folder": model.folder, "win64": win64}
-            progress(f"built {FMI3_FOLDER}/{fmu.name}")
-        out_dir.mkdir(parents=True, exist_ok=True)
-        for fmu in staging.glob("*.fmu"):
-            shutil.move(str(fmu), out_dir / fmu.name)
-    (out_dir / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-    return manifest
+    return build_native_fmus(python_fmu_dir, out_dir, only, win64, progress, FMI3)

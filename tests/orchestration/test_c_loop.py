@@ -15,9 +15,13 @@ from orthoglide.simulation.scenarios import Scenario, build_system
 TE = 2.5e-3
 
 
-@pytest.fixture(params=["python", "native"])
-def flavour_dir(request, fmu_dir, native_fmu_dir):
-    return fmu_dir if request.param == "python" else native_fmu_dir
+_FOLDERS = {"python": "fmu_dir", "native": "native_fmu_dir", "native-fmi3": "native_fmi3_fmu_dir"}
+
+
+@pytest.fixture(params=list(_FOLDERS))
+def flavour_dir(request):
+    """The FMUs of one flavour: pythonfmu, native FMI 2.0, native FMI 3.0."""
+    return request.getfixturevalue(_FOLDERS[request.param])
 
 
 def _both(scenario, **kwargs):
@@ -41,13 +45,14 @@ def test_c_loop_equals_python_loop_to_the_bit(flavour_dir, exchange):
     assert np.ptp(c.column("plant.q_meas_1")) > 1e-3  # the robot moved
 
 
-def test_a_failure_is_the_same_error_at_the_same_step_with_the_same_rows(native_fmu_dir):
+@pytest.mark.parametrize("folder, do_step", [("native_fmu_dir", "fmi2DoStep"), ("native_fmi3_fmu_dir", "fmi3DoStep")])
+def test_a_failure_is_the_same_error_at_the_same_step_with_the_same_rows(request, folder, do_step):
     falling = Scenario(controller="gpc", trajectory="hold", stop_time=1.0, params={"controller.force_limit": 1e-3},
-                       fmu_dir=str(native_fmu_dir))
+                       fmu_dir=str(request.getfixturevalue(folder)))
     python, c = _both(falling)
     for result in (python, c):
         assert isinstance(result.error, FmuError)
-        assert result.error.component == "plant" and result.error.call == "fmi2DoStep"
+        assert result.error.component == "plant" and result.error.call == do_step
     assert str(python.error) == str(c.error)  # component, call, time and the FMU's log
     assert 10 < len(c.data) < 400 and np.array_equal(python.data, c.data)
 
@@ -61,23 +66,6 @@ def test_progress_is_reported_in_order_up_to_the_last_step(native_fmu_dir):
     steps = round(stop / TE)
     assert seen[-1] == (steps, steps) and len(seen) >= 50
     assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:])) and all(n == steps for _, n in seen)
-
-
-@pytest.mark.parametrize("exchange", ["ordered", "jacobi"])
-def test_fmi3_fmus_in_the_c_loop_equal_the_python_loop(native_fmi3_fmu_dir, exchange):
-    scenario = Scenario(controller="gpc", trajectory="triangle", max_acceleration=3.0, stop_time=0.3,
-                        noise_variance=1e-9, seed=5, exchange=exchange, fmu_dir=str(native_fmi3_fmu_dir))
-    python, c = _both(scenario)
-    assert python.ok and c.ok, (python.error, c.error)
-    assert np.array_equal(python.data, c.data) and len(c.data) == 121
-
-
-def test_a_failing_fmi3_step_is_the_same_error_in_both_loops(native_fmi3_fmu_dir):
-    falling = Scenario(controller="gpc", trajectory="hold", stop_time=1.0, params={"controller.force_limit": 1e-3},
-                       fmu_dir=str(native_fmi3_fmu_dir))
-    python, c = _both(falling)
-    assert isinstance(c.error, FmuError) and c.error.call == "fmi3DoStep"
-    assert str(python.error) == str(c.error) and np.array_equal(python.data, c.data)
 
 
 def test_an_unknown_loop_is_named():
