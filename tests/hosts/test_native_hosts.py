@@ -143,3 +143,22 @@ def test_libcosim_result_table_is_checked(tmp_path):
     bad.write_bytes(b"OGTABLE1" + (2).to_bytes(8, "little") + (3).to_bytes(8, "little") + b"\0" * 40)
     with pytest.raises(HostError, match="64 bytes for 2 x 3"):
         read_table(bad)
+
+
+def test_the_ssp_carries_the_native_fmus_with_their_entries_stored(native_ssps, native_fmu_dir):
+    """Hosts unzip every FMU at each run: the SSP stores the native FMUs' entries uncompressed (as
+    pythonfmu packs its FMUs), with the same names, order and bytes as the built FMUs."""
+    import io
+    import zipfile
+
+    with zipfile.ZipFile(native_ssps["gpc"]) as ssp:
+        for name in ("TrajectoryGenerator", "GpcController", "OrthoglidePlant"):
+            inner = ssp.getinfo(f"resources/{name}.fmu")
+            assert inner.compress_type == zipfile.ZIP_STORED
+            with zipfile.ZipFile(io.BytesIO(ssp.read(inner))) as packed, \
+                    zipfile.ZipFile(native_fmu_dir / f"{name}.fmu") as built:
+                assert [e.filename for e in packed.infolist()] == [e.filename for e in built.infolist()]
+                assert all(e.compress_type == zipfile.ZIP_STORED for e in packed.infolist())
+                for entry in built.infolist():
+                    assert packed.read(entry.filename) == built.read(entry), entry.filename
+                    assert packed.getinfo(entry.filename).external_attr == entry.external_attr

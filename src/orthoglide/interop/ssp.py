@@ -255,13 +255,34 @@ def export_ssp(scenario: Scenario, out: str | Path, host: str = "ecos") -> Path:
             for c in spec.components:
                 variables = {v.name: v for v in mds[c.name].modelVariables}
                 zf.writestr(f"resources/{c.name}.ssv", _ssv(c.name, c.parameters, variables))
-                # FMUs are zip archives already: store them without recompressing
-                zf.write(c.path, sources[c.name], compress_type=zipfile.ZIP_STORED)
+                # FMUs are zip archives already: store them without recompressing, and their
+                # entries stored too (_stored_fmu)
+                zf.writestr(zipfile.ZipInfo.from_file(c.path, sources[c.name]), _stored_fmu(c.path),
+                            compress_type=zipfile.ZIP_STORED)
         tmp.replace(out)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     return out
+
+
+def _stored_fmu(path: str | Path) -> bytes:
+    """The FMU at ``path`` with every entry stored uncompressed (same names, order, dates and
+    contents), as pythonfmu packs its FMUs. Hosts unzip every FMU of an SSP at each run; measured
+    (docs/hosts/libcosim.md): a 10-step libcosim run of the native GPC SSP took 24 ms with the
+    native FMUs deflated and 18 ms with them stored; ecos (which unzips with the ``unzip``
+    program) did not change. The SSP grows from 0.7 to 1.8 MB."""
+    import io
+
+    with zipfile.ZipFile(path) as fmu:
+        entries = fmu.infolist()
+        if all(e.compress_type == zipfile.ZIP_STORED for e in entries):
+            return Path(path).read_bytes()
+        buffer = io.BytesIO()
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as stored:
+            for entry in entries:
+                stored.writestr(entry, fmu.read(entry), compress_type=zipfile.ZIP_STORED)
+    return buffer.getvalue()
 
 
 def _escape(text: str) -> str:
