@@ -94,6 +94,7 @@ def test_ecos_logs_exactly_the_columns_the_driver_reads(native_ssps, monkeypatch
     run = run_host("ecos", native_ssps["gpc"], timeout=120, clean=True)
     assert os.sched_getaffinity(0) == before  # the pinning of the host did not stay on this thread
     assert any("--noParallel" in n for n in run.notes) and "--csvConfig" in run.command
+    assert run.command[run.command.index("--path") + 1].endswith("system")  # the SSP unpacked by the driver
     [names] = written
     assert names[:2] == ["iterations", "time"]
     assert sorted(names[2:]) == sorted(logged)

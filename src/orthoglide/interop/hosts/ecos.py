@@ -11,6 +11,10 @@ Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
 - parameters of the SSD's bindings are applied only with ``--parameterSet default``;
 - a run of fewer than 10 steps crashes (integer division by zero in its progress report): the
   driver runs at least 10 steps and keeps the ones asked for;
+- it unzips an SSP with the ``unzip`` program into its temporary folder and leaves that copy
+  there; given a folder with a SystemStructure.ssd it takes it as it is: the driver unzips the
+  SSP itself (Python's zipfile; the FMUs in it are stored) and passes the folder, the time of
+  unzipping and removing it included in the run's wall time;
 - the time is accumulated (``t += h``) and the loop runs while ``t + h <= stop``: the driver asks
   for half a step more and labels row k with ``t0 + k·h`` from the iteration counter;
 - the CSV has 6 decimals (``std::to_string``): about 5e-7 of each column's unit;
@@ -32,6 +36,7 @@ import os
 import shutil
 import stat
 import tempfile
+import time
 import zipfile
 from pathlib import Path
 
@@ -128,14 +133,25 @@ def proxy_source(fmu: str, remote: str | None = None) -> str:
     return f"proxyfmu://{remote or 'localhost'}?file={fmu}"
 
 
+def _unpacked(ssp: Path, folder: Path) -> Path:
+    """Unzip ``ssp`` into ``folder``: ecos then takes the folder (``--path`` of a folder with a
+    SystemStructure.ssd) instead of unzipping the SSP itself with the ``unzip`` program (a process
+    of its own, and 0.7.2 leaves that copy behind)."""
+    try:
+        with zipfile.ZipFile(ssp) as zf:
+            zf.extractall(folder)
+    except zipfile.BadZipFile as err:
+        raise HostError(HOST, f"{ssp} is not a zip archive ({err})") from None
+    return folder
+
+
 def _proxied_copy(ssp: Path, folder: Path, remote: str | None) -> Path:
     """Unzip ``ssp`` into ``folder`` with every component source rewritten to proxyfmu."""
     from lxml import etree
 
     from ..ssp import NS
 
-    with zipfile.ZipFile(ssp) as zf:
-        zf.extractall(folder)
+    _unpacked(ssp, folder)
     ssd = folder / "SystemStructure.ssd"
     tree = etree.parse(str(ssd))
     for component in tree.getroot().iter(f"{{{NS['ssd']}}}Component"):
@@ -217,13 +233,15 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     with host_scratch("orthoglide-ecos-") as tmp:
         tmp = Path(tmp)
         (tmp / "tmp").mkdir()
+        started = time.perf_counter()  # the driver's unpacking counts in the wall time
         if proxy or remote:
             target = _proxied_copy(ssp, tmp / "system", remote)
-            csv = tmp / "system.csv"
             notes.append(f"every FMU in its own proxyfmu process ({remote or 'local'})")
         else:
-            target = ssp
-            csv = tmp / f"{ssp.stem}.csv"
+            target = _unpacked(ssp, tmp / "system")
+            notes.append("SSP unpacked by the driver, ecos given the folder (time included)")
+        unpacking = time.perf_counter() - started
+        csv = tmp / "system.csv"
         config = tmp / "CsvConfig.xml"
         config.write_text(csv_config(logged_columns(system)), encoding="utf-8")
         command = [str(ecos), "simulate", "--path", str(target), "--stepSize", repr(h),
@@ -238,6 +256,9 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
             notes.append("clean environment: " + " ".join(f"{k}={v}" for k, v in env.items()))
         with one_cpu() as cpu:  # ecos's thread pools cost more than they spread (affinity.py)
             output, wall = run_process(HOST, command, tmp, env, timeout)
+        started = time.perf_counter()
+        shutil.rmtree(target)
+        wall += unpacking + time.perf_counter() - started
         if cpu is not None:
             notes.append(f"ecos kept on CPU {cpu} (sched_setaffinity, as taskset -c {cpu})")
         _raise_on_logged_errors(output)
@@ -253,8 +274,8 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     if not np.array_equal(iterations, np.arange(steps + 1)):
         raise HostError(HOST, "the CSV's iteration counter is not 0, 1, 2, ...", output)
     logged = logged_columns(system)
-    time = system.start_time + h * iterations
-    rows = np.column_stack([time, *(data[:, names.index(c)] for c in logged)])
+    times = system.start_time + h * iterations
+    rows = np.column_stack([times, *(data[:, names.index(c)] for c in logged)])
     if not np.all(np.isfinite(rows)):
         bad = [system.columns[j - 1] for j in range(1, rows.shape[1]) if not np.all(np.isfinite(rows[:, j]))]
         raise HostError(HOST, f"non-finite values in {bad[:4]} (an FMU failed; ecos continues after a "
