@@ -140,7 +140,7 @@ def test_libcosim_result_table_is_checked(tmp_path):
     bad = tmp_path / "bad.bin"
     bad.write_bytes(b"not a table at all, really not")
     with pytest.raises(HostError, match="not a result table"):
-        read_table(bad)
+        read_table(str(bad))
     bad.write_bytes(b"OGTABLE1" + (2).to_bytes(8, "little") + (3).to_bytes(8, "little") + b"\0" * 40)
     with pytest.raises(HostError, match="64 bytes for 2 x 3"):
         read_table(bad)

@@ -129,10 +129,11 @@ def c_host() -> Path:
 TABLE_MAGIC = b"OGTABLE1"
 
 
-def read_table(path: Path) -> np.ndarray:
+def read_table(path: str | Path) -> np.ndarray:
     """The C host's result: 8 bytes ``OGTABLE1``, rows and columns as little-endian uint64, then
     rows x columns little-endian float64, row-major."""
-    raw = Path(path).read_bytes()
+    path = Path(path)
+    raw = path.read_bytes()
     if len(raw) < 24 or raw[:8] != TABLE_MAGIC:
         raise HostError(HOST, f"{path.name} is not a result table of the C host")
     rows, columns = (int(v) for v in np.frombuffer(raw, "<u8", count=2, offset=8))
