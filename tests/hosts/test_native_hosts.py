@@ -163,3 +163,23 @@ def test_the_ssp_carries_the_native_fmus_with_their_entries_stored(native_ssps, 
                 for entry in built.infolist():
                     assert packed.read(entry.filename) == built.read(entry), entry.filename
                     assert packed.getinfo(entry.filename).external_attr == entry.external_attr
+
+
+@pytest.mark.parametrize("host", CLEAN_HOSTS)
+def test_all_cpus_gives_the_same_result_as_one_cpu(host, native_ssps, tmp_path):
+    """``host-run --all-cpus`` lets the host spread over every CPU: the same values, to the bit,
+    and the side-car and notes say which way it ran."""
+    import json
+
+    from orthoglide.cli.app import main
+
+    require_host(host)
+    default = run_host(host, native_ssps["gpc"], timeout=120, clean=True)
+    out = tmp_path / f"{host}_all.csv"
+    assert main(["host-run", "--host", host, str(native_ssps["gpc"]), "--clean-env", "--all-cpus",
+                 "--out", str(out)]) == 0
+    spread = run_host(host, native_ssps["gpc"], timeout=120, clean=True, all_cpus=True)
+    np.testing.assert_array_equal(default.data, spread.data)
+    assert any("every CPU" in note for note in spread.notes)
+    assert not any("every CPU" in note for note in default.notes)
+    assert json.loads(out.with_name(out.name + ".json").read_text())["all_cpus"] is True

@@ -47,7 +47,7 @@ def _cmd_host_run(args: argparse.Namespace) -> int:
 
     try:
         run = run_host(args.host, args.ssp, out=args.out, stop_time=args.stop_time, proxy=args.proxy,
-                       timeout=args.timeout, clean=args.clean_env)
+                       timeout=args.timeout, clean=args.clean_env, all_cpus=args.all_cpus)
     except HostError as err:
         print(f"orthoglide host-run: {err}", file=sys.stderr)
         return 1
@@ -83,6 +83,11 @@ def add_host_run_parser(subparsers) -> argparse.ArgumentParser:
                    help="ecos, libcosim: run the host with a clean environment (as env -i: no LD_PRELOAD, "
                         "PYTHONHOME, PYTHONPATH, no Python on PATH; libcosim through its C library in a C "
                         "host): for an SSP of native FMUs (export-ssp --flavour native)")
+    p.add_argument("--all-cpus", action="store_true",
+                   help="ecos, libcosim: let the host spread over every CPU. By default it is kept on the one it "
+                        "starts on: its thread pool hands every step of our microsecond FMUs to another core "
+                        "and back, which costs more than it spreads (docs/hosts); a system of FMUs needing "
+                        "milliseconds per step, or a busy CPU, may run faster with this")
     p.add_argument("--timeout", type=positive, default=DEFAULT_TIMEOUT,
                    help=f"wall-clock limit of the host run [s] (default: {DEFAULT_TIMEOUT:g})")
     p.set_defaults(func=_cmd_host_run)

@@ -31,13 +31,18 @@ def host_available(host: str) -> tuple[bool, str]:
 
 
 def run_host(host: str, ssp: str | Path, out: str | Path | None = None, stop_time: float | None = None,
-             proxy: bool = False, timeout: float = DEFAULT_TIMEOUT, clean: bool = False) -> HostRun:
+             proxy: bool = False, timeout: float = DEFAULT_TIMEOUT, clean: bool = False,
+             all_cpus: bool = False) -> HostRun:
     """Run ``ssp`` in ``host``; write our CSV (+ JSON side-car) to ``out`` if given. ``clean``: the
-    host process gets a clean environment (no Python, nothing inherited): for SSPs of native FMUs."""
+    host process gets a clean environment (no Python, nothing inherited): for SSPs of native FMUs.
+    ``all_cpus``: ecos and libcosim may spread over every CPU (by default they are kept on the one
+    they start on: :mod:`.affinity`); FMPy's ``simulate_ssp`` runs in this process either way."""
     ok, reason = host_available(host)
     if not ok:
         raise HostError(host, f"not available: {reason}")
-    run = _module(host).run(ssp, stop_time=stop_time, timeout=timeout, proxy=proxy, clean=clean)
+    options = {"all_cpus": all_cpus} if host in ("ecos", "libcosim") else {}
+    run = _module(host).run(ssp, stop_time=stop_time, timeout=timeout, proxy=proxy, clean=clean, **options)
     if out is not None:
-        write_host_result(run, out, {"ssp": str(ssp), "proxy": proxy, "clean_environment": clean})
+        write_host_result(run, out, {"ssp": str(ssp), "proxy": proxy, "clean_environment": clean,
+                                     "all_cpus": all_cpus})
     return run

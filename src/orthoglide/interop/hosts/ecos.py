@@ -32,6 +32,7 @@ Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import stat
@@ -215,10 +216,10 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
-        proxy: bool = False, remote: str | None = None, clean: bool = False) -> HostRun:
+        proxy: bool = False, remote: str | None = None, clean: bool = False, all_cpus: bool = False) -> HostRun:
     """Simulate ``ssp`` with ``ecos simulate``; ``proxy``: every FMU in its own proxyfmu process;
     ``clean``: in a clean environment (:func:`~.common.clean_environment`, for native FMUs) instead of
-    the one pythonfmu FMUs need."""
+    the one pythonfmu FMUs need; ``all_cpus``: ecos not kept on one CPU (:mod:`.affinity`)."""
     ssp = Path(ssp).resolve()
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
     ecos, proxyfmu = binaries()
@@ -254,12 +255,14 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         env["TMPDIR"] = str(tmp / "tmp")  # its unzipped copies, removed with ours (host_scratch)
         if clean:
             notes.append("clean environment: " + " ".join(f"{k}={v}" for k, v in env.items()))
-        with one_cpu() as cpu:  # ecos's thread pools cost more than they spread (affinity.py)
+        with (contextlib.nullcontext() if all_cpus else one_cpu()) as cpu:  # ecos's pools cost more than they spread
             output, wall = run_process(HOST, command, tmp, env, timeout)
         started = time.perf_counter()
         shutil.rmtree(target)
         wall += unpacking + time.perf_counter() - started
-        if cpu is not None:
+        if all_cpus:
+            notes.append("ecos on every CPU (--all-cpus)")
+        elif cpu is not None:
             notes.append(f"ecos kept on CPU {cpu} (sched_setaffinity, as taskset -c {cpu})")
         _raise_on_logged_errors(output)
         if not csv.exists():

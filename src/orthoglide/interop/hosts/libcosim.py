@@ -45,10 +45,10 @@ def available() -> tuple[bool, str]:
 
 
 def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
-        proxy: bool = False, clean: bool = False) -> HostRun:
+        proxy: bool = False, clean: bool = False, all_cpus: bool = False) -> HostRun:
     """Simulate ``ssp`` with libcosim's fixed-step algorithm; return our columns. ``clean``: through
     libcosim's C library in a C host (:func:`c_host`) with a clean environment, no Python in the
-    process (for SSPs of native FMUs)."""
+    process (for SSPs of native FMUs); ``all_cpus``: the host not kept on one CPU (:mod:`.affinity`)."""
     if proxy:
         raise HostError(HOST, "--proxy is only available with --host ecos (use libcosim's proxyfmu "
                         "URIs in an OSP configuration instead)")
@@ -58,15 +58,15 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     if abs(step_ns / NANOSECONDS - h) > 1e-15:
         raise HostError(HOST, f"step size {h!r} s is not a whole number of nanoseconds")
     if clean:
-        return _run_c_host(ssp, system, h, steps, step_ns, timeout)
+        return _run_c_host(ssp, system, h, steps, step_ns, timeout, all_cpus)
     from .ecos import host_scratch
 
     with host_scratch("orthoglide-libcosim-") as tmp:
         (Path(tmp) / "tmp").mkdir()
         result = Path(tmp) / "result.npz"
         columns = ",".join(system.columns)
-        command = [sys.executable, "-m", "orthoglide.interop.hosts.libcosim", str(ssp), str(result), str(step_ns),
-                   str(steps), columns]
+        command = [sys.executable, "-m", "orthoglide.interop.hosts.libcosim", *(["--all-cpus"] if all_cpus else []),
+                   str(ssp), str(result), str(step_ns), str(steps), columns]
         output, wall = run_process(HOST, command, tmp, {**_env(), "TMPDIR": str(Path(tmp) / "tmp")}, timeout)
         if not result.exists():
             raise HostError(HOST, "libcosim wrote no result", output)
@@ -83,6 +83,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     rows = np.column_stack([time, data[:, [names.index(c) for c in system.columns]]])
     notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
              "t0: libcosim iterates the exchange in initialisation mode, then transfers once more",
+             "host on every CPU (--all-cpus)" if all_cpus else
              "host kept on the CPU it started on (os.sched_setaffinity in the child)"]
     return HostRun(HOST, ["time", *system.columns], rows, command, wall, notes)
 
@@ -142,7 +143,8 @@ def read_table(path: str | Path) -> np.ndarray:
     return np.frombuffer(raw, "<f8", offset=24).reshape(rows, columns)
 
 
-def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: float) -> HostRun:
+def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: float,
+                all_cpus: bool = False) -> HostRun:
     from .common import clean_environment
 
     host = c_host()
@@ -152,7 +154,8 @@ def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: 
         (Path(tmp) / "tmp").mkdir()
         env = {**clean_environment(), "TMPDIR": str(Path(tmp) / "tmp")}  # its unzipped copies (host_scratch)
         result = Path(tmp) / "result.bin"
-        command = [str(host), str(ssp), str(step_ns), str(steps), str(result), *system.columns]
+        command = [str(host), *(["--all-cpus"] if all_cpus else []), str(ssp), str(step_ns), str(steps), str(result),
+                   *system.columns]
         output, wall = run_process(HOST, command, tmp, env, timeout)
         if not result.exists():
             raise HostError(HOST, "the C host wrote no result", output)
@@ -163,7 +166,7 @@ def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: 
     notes = ["Jacobi exchange (libcosim fixed_step_algorithm)", f"step size {step_ns} ns",
              "libcosim's C library (libcosimc) in a C host, clean environment (no variable inherited; "
              "TMPDIR set to the run's own temporary folder)",
-             "host kept on the CPU it started on (sched_setaffinity)"]
+             "host on every CPU (--all-cpus)" if all_cpus else "host kept on the CPU it started on (sched_setaffinity)"]
     return HostRun(HOST, ["time", *system.columns], np.column_stack([time, data]), command, wall, notes)
 
 
@@ -174,7 +177,7 @@ def _env() -> dict:
 
 
 # -- child process ------------------------------------------------------------------------------
-def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str]) -> int:
+def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str], all_cpus: bool = False) -> int:
     from libcosimpy.CosimEnums import CosimExecutionState, CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
@@ -185,7 +188,8 @@ def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str]) -> 
 
     from orthoglide.interop.hosts.affinity import pin_this_process
 
-    pin_this_process()  # before the execution creates its worker threads (affinity.py)
+    if not all_cpus:
+        pin_this_process()  # before the execution creates its worker threads (affinity.py)
     try:
         execution = CosimExecution.from_ssp_file(ssp, step_size=step_ns)
     except AssertionError as err:
@@ -225,5 +229,7 @@ def _child(ssp: str, out: str, step_ns: int, steps: int, columns: list[str]) -> 
 
 
 if __name__ == "__main__":
-    ssp_path, out_path, step_text, steps_text, column_text = sys.argv[1:6]
-    sys.exit(_child(ssp_path, out_path, int(step_text), int(steps_text), column_text.split(",")))
+    arguments = sys.argv[1:]
+    spread = arguments[:1] == ["--all-cpus"]
+    ssp_path, out_path, step_text, steps_text, column_text = arguments[1:6] if spread else arguments[:5]
+    sys.exit(_child(ssp_path, out_path, int(step_text), int(steps_text), column_text.split(","), all_cpus=spread))
