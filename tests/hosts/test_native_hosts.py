@@ -183,3 +183,30 @@ def test_all_cpus_gives_the_same_result_as_one_cpu(host, native_ssps, tmp_path):
     assert any("every CPU" in note for note in spread.notes)
     assert not any("every CPU" in note for note in default.notes)
     assert json.loads(out.with_name(out.name + ".json").read_text())["all_cpus"] is True
+
+
+def test_libcosim_c_host_steps_inline_on_one_cpu(native_ssps, tmp_path):
+    """On one CPU the C host answers get_nprocs() with 1 (its affinity), so libcosim's worker pool
+    has no thread and the slaves step inline: a handful of voluntary context switches for 2000
+    steps, against two per step with the pool (--all-cpus on a machine of several CPUs)."""
+    require_host("libcosim")
+    import subprocess
+
+    from orthoglide.interop.hosts.libcosim import c_host
+    from orthoglide.interop.ssp import read_ssp
+
+    columns = read_ssp(native_ssps["ctc"]).columns
+
+    def switches(*mode: str) -> int:
+        child = subprocess.Popen([str(c_host()), *mode, str(native_ssps["ctc"]), "2500000", "2000",
+                                  str(tmp_path / "out.bin"), *columns], env=clean_environment(), cwd=tmp_path)
+        _, status, usage = os.wait4(child.pid, 0)
+        assert status == 0
+        return usage.ru_nvcsw
+
+    assert "get_nprocs" in subprocess.run(["nm", "-D", "--defined-only", str(c_host())], capture_output=True,
+                                          text=True, check=True).stdout
+    inline = switches()
+    assert inline < 200
+    if len(os.sched_getaffinity(0)) > 1:
+        assert switches("--all-cpus") > 2000  # the pool's hand-off, which the default avoids

@@ -110,8 +110,10 @@ def c_host() -> Path:
     from .ecos import _cache_dir
 
     library = _libcosimc()
-    digest = hashlib.sha256(_C_HOST_SOURCE.read_bytes() + str(library).encode()).hexdigest()[:16]
-    target = _cache_dir() / f"libcosim_host-{digest}"
+    # -rdynamic: the host's get_nprocs() is the one libstdc++ finds (c/libcosim_host.c)
+    flags = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-rdynamic"]
+    digest = hashlib.sha256(_C_HOST_SOURCE.read_bytes() + str(library).encode() + " ".join(flags).encode())
+    target = _cache_dir() / f"libcosim_host-{digest.hexdigest()[:16]}"
     if target.is_file() and os.access(target, os.X_OK):
         return target
     cc = next((c for c in (os.environ.get("CC"), "cc", "gcc") if c and shutil.which(c)), None)
@@ -119,9 +121,8 @@ def c_host() -> Path:
         raise HostError(HOST, "no C compiler to build the C host of libcosim (scripts/install-system-deps.sh)")
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.with_name(f".{target.name}.{os.getpid()}")
-    run_process(HOST, [cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(partial), str(_C_HOST_SOURCE),
-                       f"-L{library.parent}", "-l:libcosimc.so", f"-Wl,-rpath,{library.parent}"],
-                tempfile.gettempdir(), dict(os.environ), timeout=120)
+    run_process(HOST, [cc, *flags, "-o", str(partial), str(_C_HOST_SOURCE), f"-L{library.parent}", "-l:libcosimc.so",
+                       f"-Wl,-rpath,{library.parent}"], tempfile.gettempdir(), dict(os.environ), timeout=120)
     os.replace(partial, target)
     return target
 

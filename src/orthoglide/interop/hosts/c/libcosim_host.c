@@ -19,10 +19,14 @@
  * and so libcosim's worker threads exist), unless --all-cpus: the fixed-step algorithm steps
  * the slaves on a pool of hardware_concurrency() - 1 threads, and handing FMUs that step in
  * microseconds to another core and back costs more than it spreads (docs/hosts/libcosim.md).
+ * libstdc++ sizes hardware_concurrency() by glibc's get_nprocs(), which counts the machine's online
+ * CPUs whatever the affinity; this program defines get_nprocs() as the number of CPUs it may run on
+ * (its affinity mask, as glibc 2.34 did), so that on one CPU libcosim's pool has no thread and the
+ * slaves step inline; linked with -rdynamic so that the definition is the one libstdc++ finds.
  *
  * The declarations below are those of libcosimc's C API (cosim.h) that this program uses;
  * libcosimpy does not ship the header. */
-#define _GNU_SOURCE /* sched_getcpu, CPU_SET */
+#define _GNU_SOURCE /* sched_getcpu, CPU_SET, CPU_COUNT */
 #include <sched.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -30,6 +34,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/sysinfo.h>
+#include <unistd.h>
 
 #define NAME_SIZE 1024 /* SLAVE_NAME_MAX_SIZE of libcosimc */
 
@@ -114,6 +120,18 @@ static int locate(cosim_execution *ex, const cosim_slave_info *slaves, int n_sla
         }
     }
     return -1;
+}
+
+/* The CPUs this process may run on (see the top of the file): what libstdc++'s
+ * hardware_concurrency(), and so libcosim's worker pool, is sized by. */
+int get_nprocs(void)
+{
+    cpu_set_t set;
+    long online;
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0)
+        return CPU_COUNT(&set);
+    online = sysconf(_SC_NPROCESSORS_ONLN);
+    return online > 0 ? (int)online : 1;
 }
 
 /* keep this process (and the threads it starts from now on) on the CPU it runs on; 0 on success */
