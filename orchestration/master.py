@@ -11,8 +11,14 @@ sample of delay is added. ``exchange="jacobi"`` reproduces a Jacobi host (ecos, 
 feedthrough path. Like those hosts, which propagate values through the initialisation, it
 exchanges in dependency order at t0 and in the Jacobi way from the first step on.
 
-Any FMI status worse than OK stops the run; every instance is terminated and freed, and the rows
-recorded so far are kept in the result together with the error.
+The exchange of a communication point is a list of operations (read outputs into the value
+cache, set inputs from it: :meth:`Master._operations`). :meth:`Master._run_in_python` runs them
+step by step, the reference loop; by default the same operations run in C (:mod:`.c_loop`: the
+same FMI calls in the same order, equal to the bit), the Python loop where the C one cannot be
+built.
+
+Any FMI status worse than Warning stops the run; every instance is terminated and freed, and the
+rows recorded so far are kept in the result together with the error.
 """
 
 from __future__ import annotations
