@@ -54,6 +54,7 @@ class SimulationResult:
     step_size: float
     error: Optional[BaseException] = None
     warnings: list[str] = field(default_factory=list)
+    loop: Optional[str] = None  # "c" or "python": which loop ran the steps (None: none ran)
 
     @property
     def ok(self) -> bool:
@@ -64,7 +65,7 @@ class SimulationResult:
 
     def write(self, path, sidecar: dict | None = None):
         """Write the CSV and its JSON side-car (units, exchange, step, error, plus ``sidecar``)."""
-        meta = {"units": self.units, "exchange": self.exchange, "step_size_s": self.step_size,
+        meta = {"units": self.units, "exchange": self.exchange, "step_size_s": self.step_size, "loop": self.loop,
                 "order": self.order, "rows": int(len(self.data)), "warnings": self.warnings,
                 "error": None if self.error is None else str(self.error)}
         meta.update(sidecar or {})
@@ -241,7 +242,7 @@ class Master:
                                       self.exchange, h, warnings=self.warnings)
             try:
                 self._initialize(ports, start_time, stop_time)
-                self._loop(ports, len(columns), recorder, start_time, steps, progress)
+                self._loop(ports, len(columns), recorder, start_time, steps, progress, result)
             except (FmuError, KeyboardInterrupt) as err:
                 result.error = err
             result.data = recorder.data
@@ -255,10 +256,12 @@ class Master:
             port.component.set_parameters(spec.parameters)
             port.component.initialize(start_time, stop_time)
 
-    def _loop(self, ports, width, recorder, t0, steps, progress) -> None:
+    def _loop(self, ports, width, recorder, t0, steps, progress, result) -> None:
+        """Run the steps in C or in Python (recorded in ``result.loop``, also if a step fails)."""
         first = self._operations(ports, "ordered")
         plan = first if self.exchange == "ordered" else self._operations(ports, self.exchange)
         c_loop = self._c_loop(ports, first, plan, width)
+        result.loop = "c" if c_loop is not None else "python"
         if c_loop is not None:
             self._run_in_c(c_loop, recorder, t0, steps, progress)
         else:

@@ -40,6 +40,7 @@ def test_c_loop_equals_python_loop_to_the_bit(flavour_dir, exchange):
                         noise_variance=1e-9, seed=3, exchange=exchange, fmu_dir=str(flavour_dir))
     python, c = _both(scenario)
     assert python.ok and c.ok, (python.error, c.error)
+    assert (python.loop, c.loop) == ("python", "c")
     assert python.columns == c.columns and python.data.shape == c.data.shape == (161, len(c.columns))
     assert np.array_equal(python.data, c.data)
     assert np.ptp(c.column("plant.q_meas_1")) > 1e-3  # the robot moved
@@ -54,6 +55,7 @@ def test_a_failure_is_the_same_error_at_the_same_step_with_the_same_rows(request
         assert isinstance(result.error, FmuError)
         assert result.error.component == "plant" and result.error.call == do_step
     assert str(python.error) == str(c.error)  # component, call, time and the FMU's log
+    assert (python.loop, c.loop) == ("python", "c")
     assert 10 < len(c.data) < 400 and np.array_equal(python.data, c.data)
 
 
