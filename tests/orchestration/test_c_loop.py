@@ -7,21 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from orchestration import FmuError, Master
 from orchestration.c_loop import c_loop_library
 from orthoglide.simulation.scenarios import Scenario, build_system
 
 TE = 2.5e-3
-
-
-_FOLDERS = {"python": "fmu_dir", "native": "native_fmu_dir", "native-fmi3": "native_fmi3_fmu_dir"}
-
-
-@pytest.fixture(params=list(_FOLDERS))
-def flavour_dir(request):
-    """The FMUs of one flavour: pythonfmu, native FMI 2.0, native FMI 3.0."""
-    return request.getfixturevalue(_FOLDERS[request.param])
 
 
 def _both(scenario, **kwargs):

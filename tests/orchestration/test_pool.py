@@ -22,11 +22,6 @@ def _scenarios(fmu_dir):
     return base, other
 
 
-@pytest.fixture(params=["python", "native"])
-def flavour_dir(request, fmu_dir, native_fmu_dir):
-    return fmu_dir if request.param == "python" else native_fmu_dir
-
-
 def _run(scenario, pool=None):
     spec, stop = build_system(scenario)
     result = Master(spec, TE, pool=pool).run(stop)

@@ -8,7 +8,6 @@ from fmpy import extract
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
-from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from orchestration import FmuComponent
 from orchestration.model_descriptions import model_description
 from orchestration.prototypes import memoized
