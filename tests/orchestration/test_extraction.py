@@ -7,7 +7,6 @@ import os
 from pathlib import Path
 
 import fmpy
-import pytest
 
 import orchestration.component as component
 from orchestration import FmuComponent
