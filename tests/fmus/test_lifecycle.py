@@ -141,3 +141,33 @@ def test_reused_extraction_is_shared_and_outlives_close(fmu_dir):
     assert plain._unzip_dir != first._unzip_dir
     plain.close()
     assert not Path(plain._unzip_dir).exists()
+
+
+@pytest.mark.parametrize("name", ("OrthoglidePlant", "GpcController"))
+def test_many_instances_leave_nothing_behind(fmu_dir, name):
+    """pythonfmu's loader (patched, fmu_support/loader) reads the FMU's script again for every
+    instance: what that created is released with the instance, and the resources folder enters
+    sys.path once, however many instances a process makes (a campaign makes thousands)."""
+    import gc
+    import sys
+
+    from orchestration import ComponentPool
+
+    def classes() -> int:
+        gc.collect()
+        return sum(1 for o in gc.get_objects() if isinstance(o, type) and o.__name__ == name)
+
+    pool = ComponentPool()
+    try:
+        for k in range(12):
+            comp = pool.acquire("twin", fmu_dir / f"{name}.fmu")
+            comp.instantiate()
+            _run(comp, steps=2)
+            pool.give_back(comp)
+            if k == 1:
+                after_two = classes()
+        resources = f"{comp._unzip_dir}/resources"
+        assert classes() == after_two  # not one more class hierarchy per instance
+        assert sys.path.count(resources) == 1
+    finally:
+        pool.close()
