@@ -101,19 +101,9 @@ def campaign() -> dict:
 
 
 def optional_parts() -> dict:
-    """Monte Carlo throughput and ecos timing, measured by their modules' own bench hooks."""
-    import tempfile
-
-    from orthoglide.campaigns.montecarlo import MonteCarloConfig, run_montecarlo
-
-    out = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        outcome = run_montecarlo(MonteCarloConfig(samples=10, fmu_dir=str(ROOT / "fmus")), Path(tmp) / "mc",
-                                 workers=2, progress=False)
-    out["montecarlo_2_workers"] = {"runs": outcome.runs, "wall_s": outcome.wall_time_s,
-                                   "runs_per_second": outcome.runs_per_second}
-    out["hosts"] = hosts_against_master()
-    return out
+    """Monte Carlo throughput (its default, native flavour, in a child process: see
+    :func:`montecarlo`) and the hosts against our master on the pythonfmu SSP."""
+    return {"montecarlo_2_workers": montecarlo("native", MONTECARLO_SAMPLES), "hosts": hosts_against_master()}
 
 
 def passthrough_fmus(folder: Path) -> Path:

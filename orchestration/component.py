@@ -13,6 +13,7 @@ import atexit
 import multiprocessing.util
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
@@ -145,6 +146,14 @@ def _sweep(root: str) -> None:
         pid = name[len(_PREFIX):].split("-", 1)[0] if name.startswith(_PREFIX) else ""
         if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
             shutil.rmtree(os.path.join(root, name), ignore_errors=True)
+
+
+def _forget_resources(unzip_dir: str) -> None:
+    """Take the FMU's ``resources/`` out of ``sys.path`` before its folder goes: pythonfmu's loader
+    put it first there, so that its script imports its bundled packages, and a later import of the
+    same name in this process would otherwise be looked for in a removed folder."""
+    resources = os.path.join(unzip_dir, "resources")
+    sys.path[:] = [entry for entry in sys.path if entry != resources]
 
 
 def _unzip(path: Path, root: str | None) -> str:
@@ -425,6 +434,7 @@ class FmuComponent:
             self._end(unload=True)
         finally:
             if not self._reuse:
+                _forget_resources(self._unzip_dir)
                 shutil.rmtree(self._unzip_dir, ignore_errors=True)
 
     def _end(self, unload: bool) -> None:

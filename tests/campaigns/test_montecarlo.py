@@ -289,3 +289,40 @@ def test_unreachable_scheduler_is_a_usage_error(fmu_dir, tmp_path):
     with pytest.raises(MonteCarloError, match=f"tcp://127.0.0.1:{port}.*cannot connect"):
         run_montecarlo(cfg, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}", progress=False,
                        connect_timeout=2.0)
+
+
+SCRIPT_AFTER_A_PYTHONFMU_RUN = '''
+import sys
+from pathlib import Path
+
+def main():
+    from orthoglide.simulation.runner import run_scenario
+    from orthoglide.simulation.scenarios import Scenario
+    from orthoglide.campaigns.montecarlo import MonteCarloConfig, run_montecarlo
+
+    # the FMUs' scripts import their bundled copies of our packages, from folders the run removes
+    run_scenario(Scenario(controller="gpc", trajectory="hold", stop_time=0.05, fmu_dir=sys.argv[1]))
+    import fmu_support
+    assert "resources" in fmu_support.__file__, fmu_support.__file__
+    outcome = run_montecarlo(MonteCarloConfig(samples=2, controllers=("ctc",), fmu_dir=sys.argv[2]),
+                             Path(sys.argv[3]), workers=2, progress=False)
+    print("runs", outcome.runs, "failed", len(outcome.failures))
+
+if __name__ == "__main__":
+    main()
+'''
+
+
+def test_a_campaign_after_a_pythonfmu_run_in_the_same_script(fmu_dir, native_fmu_dir, tmp_path):
+    """A script that first runs the pythonfmu FMUs through our master (its process then holds the
+    FMUs' bundled copies of our packages) and then a campaign: the workers' environment is checked
+    against the installed packages, not against those copies, and the campaign runs."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "script.py"
+    script.write_text(SCRIPT_AFTER_A_PYTHONFMU_RUN)
+    done = subprocess.run([sys.executable, str(script), str(fmu_dir), str(native_fmu_dir), str(tmp_path / "mc")],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "runs 6 failed 0" in done.stdout

@@ -71,3 +71,17 @@ def test_folders_left_by_dead_processes_are_removed(native_fmu_dir, tmp_path, mo
     with FmuComponent("plant", native_fmu_dir / "OrthoglidePlant.fmu") as plant:
         assert Path(plant._unzip_dir).name.startswith(f"{component._PREFIX}{os.getpid()}-")
     assert not left.exists() and alive.exists() and foreign.exists()
+
+
+def test_a_closed_pythonfmu_fmu_leaves_no_folder_in_sys_path(fmu_dir, tmp_path, monkeypatch):
+    """pythonfmu's loader puts the FMU's resources/ first in sys.path; once the component closes
+    and its folder is removed, the entry goes too (later imports would look there first)."""
+    import sys
+
+    monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    with FmuComponent("plant", fmu_dir / "OrthoglidePlant.fmu") as plant:
+        plant.instantiate()
+        resources = str(Path(plant._unzip_dir) / "resources")
+        assert resources in sys.path  # what the loader did
+    assert resources not in sys.path and not Path(resources).exists()

@@ -14,6 +14,7 @@ later is held to it too.
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 from typing import Mapping
 
 from .config import ClusterError
@@ -37,12 +38,26 @@ class WorkerEnvironmentError(ClusterError):
     """A worker cannot run the campaign: the package is missing or differs from the client's."""
 
 
+def is_fmu_resources(entry: str) -> bool:
+    """Whether a ``sys.path`` entry is the ``resources/`` folder of an unzipped FMU (pythonfmu's
+    loader puts it there, first, for the FMU script's bundled packages)."""
+    folder = Path(entry)
+    return folder.name == "resources" and (folder.parent / "modelDescription.xml").is_file()
+
+
+def installed_path() -> list[str]:
+    """``sys.path`` without the FMUs' ``resources/`` folders: where this process' packages are installed."""
+    return [entry for entry in sys.path if not is_fmu_resources(entry)]
+
+
 def _package_hash(name: str) -> str:
-    from importlib.util import find_spec
+    """The installed package's source hash and folder: found on :func:`installed_path`, not in
+    ``sys.modules`` (after a pythonfmu FMU ran here, that may hold the FMU's bundled copy)."""
+    from importlib.machinery import PathFinder
 
     from fmu_support.build_info import source_hash
 
-    spec = find_spec(name)
+    spec = PathFinder.find_spec(name, installed_path())
     if spec is None or not spec.submodule_search_locations:
         return "not installed"
     folder = list(spec.submodule_search_locations)[0]

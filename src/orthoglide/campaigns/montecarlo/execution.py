@@ -11,9 +11,11 @@ once."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
+import sys
 import time
 import uuid
 from concurrent.futures import CancelledError
@@ -24,7 +26,7 @@ import pandas as pd
 
 from .config import DEFAULT_OUT, ClusterError, MonteCarloConfig, MonteCarloError, SchedulerLost, check_scheduler_address
 from .draws import Sample
-from .environment import ADVICE, WorkerEnvironmentError, describe_environment
+from .environment import ADVICE, WorkerEnvironmentError, describe_environment, installed_path
 from .preflight import check_workers
 from .progress import CampaignProgress
 from .store import finished_keys, prepare_out, record, task_key
@@ -123,8 +125,9 @@ def _open_client(scheduler: str | None, workers: int | None, connect_timeout: fl
         return client, None
     n = workers or os.cpu_count() or 1
     try:
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               host="127.0.0.1")
+        with _installed_path_only():  # the workers start with the client's sys.path
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   host="127.0.0.1")
     except Exception as err:
         raise ClusterError(f"could not start a LocalCluster of {n} worker process(es): {type(err).__name__}: "
                            f"{err} (a script that starts a campaign needs `if __name__ == \"__main__\":`, "
@@ -135,6 +138,19 @@ def _open_client(scheduler: str | None, workers: int | None, connect_timeout: fl
         cluster.close()
         raise
     return client, cluster
+
+
+@contextlib.contextmanager
+def _installed_path_only():
+    """While the LocalCluster spawns its workers (they get this process' ``sys.path``), leave out the
+    ``resources/`` folders of pythonfmu FMUs this process ran: a worker imports the installed packages,
+    not an FMU's bundled copies (which the environment check would also see as another build)."""
+    saved = list(sys.path)
+    sys.path[:] = installed_path()
+    try:
+        yield
+    finally:
+        sys.path[:] = saved + [entry for entry in sys.path if entry not in saved]
 
 
 def _threads(client) -> int:
