@@ -20,6 +20,7 @@ import site
 import subprocess
 import sys
 import sysconfig
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +31,7 @@ import numpy as np
 from orchestration import write_result
 
 __all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "clean_environment", "run_process", "read_system",
-           "write_host_result", "DEFAULT_TIMEOUT"]
+           "write_host_result", "host_scratch", "DEFAULT_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 600.0  # [s] wall-clock limit of one host run
 
@@ -165,6 +166,18 @@ def run_process(host: str, command: Sequence[str], cwd: str | Path, env: Mapping
     if code != 0:
         raise HostError(host, f"{Path(command[0]).name} exited with code {code}", output)
     return output, wall
+
+
+def host_scratch(prefix: str):
+    """A temporary folder for one host run (removed afterwards), where our master unzips FMUs: a
+    memory file system when there is a usable one (``orchestration.component._unzip_root``; the
+    user's ``$TMPDIR`` or ``$ORTHOGLIDE_UNZIP_DIR`` first). The host gets its subfolder ``tmp`` as
+    ``TMPDIR``: ecos and libcosim unzip the SSP and every FMU into their temporary folder, and
+    ecos 0.7.2 leaves its copy of the SSP there after every run (measured: one
+    ``ecos_ssp_<uuid>`` folder of 0.7 MB per run)."""
+    from orchestration.component import _unzip_root
+
+    return tempfile.TemporaryDirectory(prefix=prefix, dir=_unzip_root())
 
 
 def write_host_result(run: HostRun, out: str | Path, sidecar: Mapping | None = None) -> Path:

@@ -45,7 +45,7 @@ import numpy as np
 
 
 from .common import (read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, clean_environment,
-                     native_environment, run_process)
+                     host_scratch, native_environment, run_process)
 from .affinity import one_cpu
 
 __all__ = ["run", "available", "binaries", "proxy_source", "csv_config", "logged_columns", "HOST", "MIN_STEPS"]
@@ -191,18 +191,6 @@ def csv_config(columns: list[str]) -> str:
         lines.append("    </ecos:component>")
     lines += ["  </ecos:components>", "</ecos:CsvConfig>", ""]
     return "\n".join(lines)
-
-
-def host_scratch(prefix: str):
-    """A temporary folder for one host run (removed afterwards), where our master unzips FMUs: a
-    memory file system when there is a usable one (``orchestration.component._unzip_root``; the
-    user's ``$TMPDIR`` or ``$ORTHOGLIDE_UNZIP_DIR`` first). The host gets its subfolder ``tmp`` as
-    ``TMPDIR``: ecos and libcosim unzip the SSP and every FMU into their temporary folder, and
-    ecos 0.7.2 leaves its copy of the SSP there after every run (measured: one
-    ``ecos_ssp_<uuid>`` folder of 0.7 MB per run)."""
-    from orchestration.component import _unzip_root
-
-    return tempfile.TemporaryDirectory(prefix=prefix, dir=_unzip_root())
 
 
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:

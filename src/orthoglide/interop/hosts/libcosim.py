@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 
-from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
+from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, host_scratch, run_process
 
 __all__ = ["run", "available", "c_host", "read_table", "HOST", "NANOSECONDS"]
 
@@ -59,8 +59,6 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         raise HostError(HOST, f"step size {h!r} s is not a whole number of nanoseconds")
     if clean:
         return _run_c_host(ssp, system, h, steps, step_ns, timeout, all_cpus)
-    from .ecos import host_scratch
-
     with host_scratch("orthoglide-libcosim-") as tmp:
         (Path(tmp) / "tmp").mkdir()
         result = Path(tmp) / "result.npz"
@@ -149,8 +147,6 @@ def _run_c_host(ssp: Path, system, h: float, steps: int, step_ns: int, timeout: 
     from .common import clean_environment
 
     host = c_host()
-    from .ecos import host_scratch
-
     with host_scratch("orthoglide-libcosim-") as tmp:
         (Path(tmp) / "tmp").mkdir()
         env = {**clean_environment(), "TMPDIR": str(Path(tmp) / "tmp")}  # its unzipped copies (host_scratch)
