@@ -95,7 +95,7 @@ class CLoop:
         self._keep: list = []  # the arrays the structures point to
         self.first, self.n_first = self._ops(first)
         self.plan, self.n_plan = self._ops(plan)
-        self._plans = {id(self.first): list(first), id(self.plan): list(plan)}
+        self._operations = (list(first), list(plan))  # to name the failed call
         functions = [c._raw(c._calls["do_step"]) for c in self.components]
         self.step_versions = (c_int * len(functions))(*[c.fmi_major for c in self.components])
         self.step_functions = (c_void_p * len(functions))(*[_address(f) for f, _ in functions])
@@ -135,7 +135,7 @@ class CLoop:
             if r.failed_kind == _TERMINATED:  # as the Python loop's FMI 3 stepper says it
                 raise FmuError(component.name, call, t, "the FMU set terminateSimulation", component.log)
         else:
-            operations = self._plans[id(self.first) if r.step == 0 else id(self.plan)]
+            operations = self._operations[0 if r.step == 0 else 1]
             kind, component, _, _ = operations[r.failed_index]
             call = component._calls["get_real" if kind == "read" else "set_real"]
         component._status(call, r.status)
