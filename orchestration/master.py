@@ -31,6 +31,7 @@ import numpy as np
 
 from .c_loop import CHUNK_STEPS, MAX_VALUES, CLoop, c_loop_library
 from .component import REAL_TYPES, FmuComponent, FmuError
+from .interrupts import deferred_interrupt
 from .pool import ComponentPool
 from .results import Recorder, write_result
 from .system import SpecError, SystemSpec
@@ -262,15 +263,16 @@ class Master:
         plan = first if self.exchange == "ordered" else self._operations(ports, self.exchange)
         c_loop = self._c_loop(ports, first, plan, width)
         result.loop = "c" if c_loop is not None else "python"
-        if c_loop is not None:
-            self._run_in_c(c_loop, recorder, t0, steps, progress)
-        else:
-            self._run_in_python(ports, first, plan, width, recorder, t0, steps, progress)
+        with deferred_interrupt() as interrupted:  # Ctrl-C stops the loop between steps (.interrupts)
+            if c_loop is not None:
+                self._run_in_c(c_loop, recorder, t0, steps, progress, interrupted)
+            else:
+                self._run_in_python(ports, first, plan, width, recorder, t0, steps, progress, interrupted)
         if progress is not None:
             progress(steps, steps)
 
-    def _run_in_python(self, ports, first_ops, plan_ops, width, recorder, t0, steps, progress) -> None:
-        """The loop, read top to bottom: exchange, record, step every FMU."""
+    def _run_in_python(self, ports, first_ops, plan_ops, width, recorder, t0, steps, progress, interrupted) -> None:
+        """The loop, read top to bottom: exchange, record, step every FMU (``interrupted``: Ctrl-C came)."""
         h = self.step_size
         cache = [0.0] * width
         plan = [self._action(op, cache) for op in plan_ops]
@@ -288,6 +290,8 @@ class Master:
                 break
             for step in steppers:
                 step(t, h)
+            if interrupted:
+                raise KeyboardInterrupt
             if progress is not None and (k + 1) % report_every == 0:
                 progress(k + 1, steps)
 
@@ -303,8 +307,8 @@ class Master:
             return None
         return CLoop(library, first, plan, [p.component for p in ports], width)
 
-    def _run_in_c(self, c_loop, recorder, t0, steps, progress) -> None:
-        """The loop in C, in chunks of steps: progress and Ctrl-C between chunks."""
+    def _run_in_c(self, c_loop, recorder, t0, steps, progress, interrupted) -> None:
+        """The loop in C, in chunks of steps: progress and Ctrl-C (``interrupted``) between chunks."""
         h = self.step_size
         chunk = max(1, steps // 100) if progress is not None else CHUNK_STEPS
         rows = recorder.buffer()
@@ -314,6 +318,8 @@ class Master:
                 last = min(steps, k + chunk - 1)
                 c_loop.run(rows, t0, h, k, last, steps)
                 k = last + 1
+                if interrupted:
+                    raise KeyboardInterrupt
                 if progress is not None and k <= steps:
                     progress(k, steps)
         finally:  # the rows recorded so far, also after a failed call

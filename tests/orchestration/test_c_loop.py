@@ -82,3 +82,24 @@ def test_the_c_loop_is_clean_under_the_sanitizers(tmp_path):
                     str(program), str(driver)], check=True, capture_output=True, text=True)
     done = subprocess.run([str(program)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
+
+
+@pytest.mark.parametrize("loop", ["c", "python"])
+def test_ctrl_c_stops_either_loop_with_a_keyboard_interrupt(flavour_dir, loop):
+    """SIGINT during a run ends it with KeyboardInterrupt and the rows so far, whatever code the
+    signal lands in (a pythonfmu FMU's own Python code turned it into an FMI error before)."""
+    import os
+    import signal
+
+    spec, stop = build_system(Scenario(controller="gpc", trajectory="hold", stop_time=20.0, fmu_dir=str(flavour_dir)))
+    sent = []
+
+    def progress(k, n):
+        if not sent and k >= n // 20:
+            sent.append(k)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    result = Master(spec, TE, loop=loop).run(stop, progress=progress)
+    assert isinstance(result.error, KeyboardInterrupt), result.error
+    assert sent and sent[0] < len(result.data) < round(stop / TE) + 1
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back
