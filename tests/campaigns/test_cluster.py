@@ -179,7 +179,8 @@ def test_no_worker_left_exits_1_after_the_cluster_timeout(dask_processes, fmu_di
     only = dask_processes.worker(address, "only")
     dask_processes.wait_for_workers(address, {"only"})
     out = tmp_path / "out"
-    argv = [*_argv(60, fmu_dir, address, out)[:-1], "3"]  # --cluster-timeout 3
+    # 600 samples (about 4 s of tasks on one worker): the worker dies mid-campaign, not as it ends
+    argv = [*_argv(600, fmu_dir, address, out)[:-1], "3"]  # --cluster-timeout 3
     run = dask_processes.campaign(argv, "orphaned")
     dask_processes.wait_until(lambda: len(_finished(out)) >= 2, 120, "2 finished tasks")
     dask_processes.kill(only, signal.SIGKILL)

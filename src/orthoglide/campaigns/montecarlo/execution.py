@@ -16,6 +16,7 @@ import hashlib
 import math
 import os
 import sys
+import threading
 import time
 import uuid
 from concurrent.futures import CancelledError
@@ -41,6 +42,7 @@ _MIN_IN_FLIGHT = 4
 _MAX_BATCH = 12  # (sample, controller) tasks per Dask task at most (4 samples of 3 controllers)
 _BATCHES_PER_THREAD = 8  # a campaign has at least this many batches per worker thread
 _POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
+_UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
 
 
 @dataclass
@@ -197,12 +199,25 @@ def _outcomes(future, watchdog: _Watchdog, count: int) -> list[dict]:
         watchdog.check()
         raise SchedulerLost("a task was cancelled by the scheduler (did it restart?)")
     try:
-        return future.result()
+        return _result(future, watchdog)
+    except ClusterError:  # the watchdog's: no worker left, or the scheduler gone
+        raise
     except ImportError as err:  # run_tasks could not be unpickled: the worker lacks the package
         raise WorkerEnvironmentError(f"a worker cannot import the campaign's code ({type(err).__name__}: {err}); "
                                      + ADVICE) from None
     except Exception as err:  # e.g. KilledWorker: its workers died while running it
         return [{"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}] * count
+
+
+def _result(future, watchdog: _Watchdog):
+    """``future.result()``, asking the watchdog every ``_POLL_S``: when the worker holding a finished
+    task's result dies before the client has it, the scheduler computes the task again, and there
+    may be no worker left to do it (measured: the client waited on that result for ever)."""
+    while True:
+        try:
+            return future.result(timeout=_POLL_S)
+        except TimeoutError:
+            watchdog.check()
 
 
 def _batch_size(to_run: int, threads: int) -> int:
@@ -279,11 +294,23 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
         if client.status == "running":
             if in_flight:
                 client.cancel(list(in_flight))
-            try:
-                client.unregister_worker_plugin(plugin)
-            except Exception:  # the files stay in the workers' local directories; nothing to lose
-                pass
+            _forget_plugin(client, plugin)
         progress.close()
+
+
+def _forget_plugin(client, plugin: str) -> None:
+    """Unregister the FMU plugin, waiting at most ``_UNREGISTER_S``: the scheduler asks every worker,
+    and a worker that is dying as the campaign ends can hold its answer up. A failure or a late
+    answer loses nothing (the files stay in the workers' local directories)."""
+    def unregister() -> None:
+        try:
+            client.unregister_worker_plugin(plugin)
+        except Exception:
+            pass
+
+    thread = threading.Thread(target=unregister, name="orthoglide-unregister-plugin", daemon=True)
+    thread.start()
+    thread.join(_UNREGISTER_S)
 
 
 def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, scheduler: str | None = None,
