@@ -41,8 +41,8 @@ percentiles), ``claims.csv`` (each paper claim's frequency with its 95 % Wilson 
 
 Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings, their checks, the errors),
 :mod:`.environment` (what a worker must share with the client), :mod:`.preflight` (the workers'
-check), :mod:`.worker` (a batch of tasks on a Dask worker), :mod:`.execution` (the client,
-:func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
+check), :mod:`.worker` (a batch of tasks on a Dask worker), :mod:`.client` (the Dask client, its watchdog
+and clean-up), :mod:`.execution` (the batches in flight, :func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
 per-task files, their merge and ``--resume``), :mod:`.statistics` (percentiles, claim frequencies
 and intervals), :mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The
 command line is :mod:`orthoglide.cli.campaign`.

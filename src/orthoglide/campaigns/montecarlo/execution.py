@@ -1,8 +1,8 @@
-"""Running a Monte Carlo campaign on Dask: the tasks, the client (a LocalCluster or an existing
-scheduler), the workers' environment check, the FMUs installed on every worker (a worker plugin), a bounded
-number of tasks in flight with each result written to disk as it arrives, the watchdog that turns
-a lost scheduler or an empty cluster into an error, and :func:`run_montecarlo`, which ties draws,
-execution, bookkeeping and summary together.
+"""Running a Monte Carlo campaign on Dask: the tasks and their batches, the workers' environment
+check, the FMUs installed on every worker (a worker plugin), a bounded number of batches in flight
+with each result written to disk as it arrives, and :func:`run_montecarlo`, which ties draws,
+execution, bookkeeping and summary together. The client itself, its watchdog and its clean-up are
+in :mod:`.client`.
 
 A worker that dies mid-task is Dask's business: the scheduler gives the task to another worker
 (up to ``distributed.scheduler.allowed-failures`` times, then the task fails with ``KilledWorker``
@@ -11,12 +11,8 @@ once."""
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import math
-import os
-import sys
-import threading
 import time
 import uuid
 from concurrent.futures import CancelledError
@@ -27,12 +23,13 @@ import pandas as pd
 
 from .config import DEFAULT_OUT, ClusterError, MonteCarloConfig, MonteCarloError, SchedulerLost, check_scheduler_address
 from .draws import Sample
-from .environment import ADVICE, WorkerEnvironmentError, describe_environment, installed_path
+from .environment import ADVICE, WorkerEnvironmentError, describe_environment
 from .preflight import check_workers
 from .progress import CampaignProgress
 from .store import finished_keys, prepare_out, record, task_key
 from .summary import write_tables
 from .worker import FmuBundle, run_tasks
+from .client import POLL_S, Watchdog, batch_outcomes, close_client, forget_plugin, open_client, quiet_client_logs
 
 __all__ = ["MonteCarloOutcome", "run_montecarlo"]
 
@@ -41,8 +38,6 @@ _IN_FLIGHT_PER_THREAD = 3  # batches submitted per worker thread: enough to keep
 _MIN_IN_FLIGHT = 4
 _MAX_BATCH = 12  # (sample, controller) tasks per Dask task at most (4 samples of 3 controllers)
 _BATCHES_PER_THREAD = 8  # a campaign has at least this many batches per worker thread
-_POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
-_UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
 
 
 @dataclass
@@ -113,113 +108,6 @@ def _plan(config: MonteCarloConfig, samples_dir: Path, resume: bool):
     return tasks(), skipped, to_run, complete
 
 
-def _open_client(scheduler: str | None, workers: int | None, connect_timeout: float):
-    """(client, cluster or None)."""
-    from distributed import Client, LocalCluster
-
-    if scheduler is not None:
-        address = check_scheduler_address(scheduler)
-        try:
-            client = Client(address, timeout=connect_timeout)
-        except (OSError, TimeoutError) as err:
-            raise MonteCarloError(f"--scheduler = {address!r}: cannot connect within {connect_timeout:g} s "
-                                  f"({type(err).__name__}: {err})") from None
-        return client, None
-    n = workers or os.cpu_count() or 1
-    try:
-        with _installed_path_only():  # the workers start with the client's sys.path
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   host="127.0.0.1")
-    except Exception as err:
-        raise ClusterError(f"could not start a LocalCluster of {n} worker process(es): {type(err).__name__}: "
-                           f"{err} (a script that starts a campaign needs `if __name__ == \"__main__\":`, "
-                           "the worker processes import it)") from err
-    try:
-        client = Client(cluster)
-    except BaseException:
-        cluster.close()
-        raise
-    return client, cluster
-
-
-@contextlib.contextmanager
-def _installed_path_only():
-    """While the LocalCluster spawns its workers (they get this process' ``sys.path``), leave out the
-    ``resources/`` folders of pythonfmu FMUs this process ran: a worker imports the installed packages,
-    not an FMU's bundled copies (which the environment check would also see as another build)."""
-    saved = list(sys.path)
-    sys.path[:] = installed_path()
-    try:
-        yield
-    finally:
-        sys.path[:] = saved + [entry for entry in sys.path if entry not in saved]
-
-
-def _threads(client) -> int:
-    """Worker threads on the scheduler now (0 if none, or if the scheduler cannot be asked)."""
-    try:
-        info = client.scheduler_info(n_workers=-1)
-    except Exception:
-        return 0
-    return sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values())
-
-
-class _Watchdog:
-    """Turns a campaign that cannot progress into an error instead of a hang: the scheduler gone
-    (the client lost its connection), or no worker on the scheduler for ``timeout`` seconds."""
-
-    def __init__(self, client, timeout: float):
-        self.client, self.timeout = client, timeout
-        self._idle_since: float | None = None
-        self._threads, self._asked = 0, -math.inf
-
-    def check(self) -> int:
-        """Raise if the campaign cannot go on; else the number of worker threads (asked of the
-        scheduler at most every ``_POLL_S`` seconds: each question is a round trip)."""
-        if self.client.status not in ("running", "newly-created"):
-            raise SchedulerLost(f"lost the connection to the scheduler {self.client.scheduler.address} "
-                                f"(client {self.client.status})")
-        now = time.perf_counter()
-        if now - self._asked < _POLL_S:
-            return self._threads
-        self._threads, self._asked = _threads(self.client), now
-        if self._threads:
-            self._idle_since = None
-        elif self._idle_since is None:
-            self._idle_since = now
-        elif now - self._idle_since > self.timeout:
-            raise ClusterError(f"no worker on the scheduler {self.client.scheduler.address} for "
-                               f"{self.timeout:g} s: start workers (`dask worker ADDRESS`) and resume")
-        return self._threads
-
-
-def _outcomes(future, watchdog: _Watchdog, count: int) -> list[dict]:
-    """The batch's ``count`` results, or as many failures if it could not run (its worker died too often)."""
-    if future.status == "cancelled":  # the client cancels only when it loses the scheduler
-        watchdog.check()
-        raise SchedulerLost("a task was cancelled by the scheduler (did it restart?)")
-    try:
-        return _result(future, watchdog)
-    except ClusterError:  # the watchdog's: no worker left, or the scheduler gone
-        raise
-    except ImportError as err:  # run_tasks could not be unpickled: the worker lacks the package
-        raise WorkerEnvironmentError(f"a worker cannot import the campaign's code ({type(err).__name__}: {err}); "
-                                     + ADVICE) from None
-    except Exception as err:  # e.g. KilledWorker: its workers died while running it
-        return [{"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}] * count
-
-
-def _result(future, watchdog: _Watchdog):
-    """``future.result()``, asking the watchdog every ``_POLL_S``: when the worker holding a finished
-    task's result dies before the client has it, the scheduler computes the task again, and there
-    may be no worker left to do it (measured: the client waited on that result for ever)."""
-    while True:
-        try:
-            return future.result(timeout=_POLL_S)
-        except TimeoutError:
-            watchdog.check()
-
-
 def _batch_size(to_run: int, threads: int) -> int:
     """(sample, controller) tasks per Dask task: one Dask task costs the client, the scheduler and
     the worker about as much CPU as a whole native simulation (measured with ``bench/run.py``), so
@@ -239,7 +127,7 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
     from distributed import wait
 
     expected = describe_environment()
-    watchdog = _Watchdog(client, cluster_timeout)
+    watchdog = Watchdog(client, cluster_timeout)
     bundle, digest = _bundle(config)
     plugin = f"orthoglide-fmus-{digest[:16]}"
     try:
@@ -276,7 +164,7 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
             if not in_flight:
                 return runs
             try:
-                done, _ = wait(list(in_flight), timeout=_POLL_S, return_when="FIRST_COMPLETED")
+                done, _ = wait(list(in_flight), timeout=POLL_S, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 continue
             except CancelledError:  # the client cancels its futures when it loses the scheduler
@@ -284,7 +172,7 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 raise SchedulerLost("the scheduler cancelled the campaign's tasks (did it restart?)") from None
             for future in done:
                 batch = in_flight.pop(future)
-                for task, outcome in zip(batch, _outcomes(future, watchdog, len(batch))):
+                for task, outcome in zip(batch, batch_outcomes(future, watchdog, len(batch))):
                     if outcome.get("stage") == "environment":
                         raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
                     record(samples_dir, task, outcome)
@@ -294,23 +182,8 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
         if client.status == "running":
             if in_flight:
                 client.cancel(list(in_flight))
-            _forget_plugin(client, plugin)
+            forget_plugin(client, plugin)
         progress.close()
-
-
-def _forget_plugin(client, plugin: str) -> None:
-    """Unregister the FMU plugin, waiting at most ``_UNREGISTER_S``: the scheduler asks every worker,
-    and a worker that is dying as the campaign ends can hold its answer up. A failure or a late
-    answer loses nothing (the files stay in the workers' local directories)."""
-    def unregister() -> None:
-        try:
-            client.unregister_worker_plugin(plugin)
-        except Exception:
-            pass
-
-    thread = threading.Thread(target=unregister, name="orthoglide-unregister-plugin", daemon=True)
-    thread.start()
-    thread.join(_UNREGISTER_S)
 
 
 def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, scheduler: str | None = None,
@@ -366,7 +239,7 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
             own = client is None
             cluster = None
             if own:
-                client, cluster = _open_client(scheduler, workers, connect_timeout)
+                client, cluster = open_client(scheduler, workers, connect_timeout)
             try:
                 n_workers = check_workers(client, describe_environment(), cluster_timeout)
                 shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
@@ -374,29 +247,12 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                 runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
                 wall = time.perf_counter() - start
             except SchedulerLost:
-                _quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
+                quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
                 raise
             finally:
                 if own:
-                    _close(client, cluster)
+                    close_client(client, cluster)
     finally:  # also on an error or a signal: the finished tasks are in the tables
         samples, failures, summary, claims, _ = write_tables(config, out, samples_dir)
     return MonteCarloOutcome(out, samples, failures, summary, claims, executed=to_run, skipped=skipped,
                              runs=runs, wall_time_s=wall, workers=n_workers)
-
-
-def _quiet_client_logs() -> None:
-    import logging
-
-    for name in ("distributed.client", "distributed.utils", "distributed.core"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
-
-
-def _close(client, cluster) -> None:
-    """Close the client (quickly if its scheduler is gone) and our LocalCluster."""
-    try:
-        client.close(timeout=5 if client.status == "running" else 1)
-    except Exception:  # a client without scheduler may fail to close cleanly; nothing is left to save
-        pass
-    if cluster is not None:
-        cluster.close()

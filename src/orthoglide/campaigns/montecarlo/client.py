@@ -1,0 +1,160 @@
+"""The client side of a Monte Carlo campaign on Dask: the client (a LocalCluster whose workers start
+with the installed packages on their path, or an existing scheduler), the watchdog that turns a
+lost scheduler or an empty cluster into an error instead of a hang, the fetching of a batch's
+results under that watchdog, and the clean-up at the end."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import threading
+import time
+
+from .config import ClusterError, MonteCarloError, SchedulerLost, check_scheduler_address
+from .environment import ADVICE, WorkerEnvironmentError, installed_path
+
+__all__ = ["POLL_S", "open_client", "Watchdog", "batch_outcomes", "forget_plugin", "quiet_client_logs", "close_client"]
+
+POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
+_UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
+
+
+def open_client(scheduler: str | None, workers: int | None, connect_timeout: float):
+    """(client, cluster or None)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        address = check_scheduler_address(scheduler)
+        try:
+            client = Client(address, timeout=connect_timeout)
+        except (OSError, TimeoutError) as err:
+            raise MonteCarloError(f"--scheduler = {address!r}: cannot connect within {connect_timeout:g} s "
+                                  f"({type(err).__name__}: {err})") from None
+        return client, None
+    n = workers or os.cpu_count() or 1
+    try:
+        with _installed_path_only():  # the workers start with the client's sys.path
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   host="127.0.0.1")
+    except Exception as err:
+        raise ClusterError(f"could not start a LocalCluster of {n} worker process(es): {type(err).__name__}: "
+                           f"{err} (a script that starts a campaign needs `if __name__ == \"__main__\":`, "
+                           "the worker processes import it)") from err
+    try:
+        client = Client(cluster)
+    except BaseException:
+        cluster.close()
+        raise
+    return client, cluster
+
+
+@contextlib.contextmanager
+def _installed_path_only():
+    """While the LocalCluster spawns its workers (they get this process' ``sys.path``), leave out the
+    ``resources/`` folders of pythonfmu FMUs this process ran: a worker imports the installed packages,
+    not an FMU's bundled copies (which the environment check would also see as another build)."""
+    saved = list(sys.path)
+    sys.path[:] = installed_path()
+    try:
+        yield
+    finally:
+        sys.path[:] = saved + [entry for entry in sys.path if entry not in saved]
+
+
+def _threads(client) -> int:
+    """Worker threads on the scheduler now (0 if none, or if the scheduler cannot be asked)."""
+    try:
+        info = client.scheduler_info(n_workers=-1)
+    except Exception:
+        return 0
+    return sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values())
+
+
+class Watchdog:
+    """Turns a campaign that cannot progress into an error instead of a hang: the scheduler gone
+    (the client lost its connection), or no worker on the scheduler for ``timeout`` seconds."""
+
+    def __init__(self, client, timeout: float):
+        self.client, self.timeout = client, timeout
+        self._idle_since: float | None = None
+        self._threads, self._asked = 0, -math.inf
+
+    def check(self) -> int:
+        """Raise if the campaign cannot go on; else the number of worker threads (asked of the
+        scheduler at most every ``POLL_S`` seconds: each question is a round trip)."""
+        if self.client.status not in ("running", "newly-created"):
+            raise SchedulerLost(f"lost the connection to the scheduler {self.client.scheduler.address} "
+                                f"(client {self.client.status})")
+        now = time.perf_counter()
+        if now - self._asked < POLL_S:
+            return self._threads
+        self._threads, self._asked = _threads(self.client), now
+        if self._threads:
+            self._idle_since = None
+        elif self._idle_since is None:
+            self._idle_since = now
+        elif now - self._idle_since > self.timeout:
+            raise ClusterError(f"no worker on the scheduler {self.client.scheduler.address} for "
+                               f"{self.timeout:g} s: start workers (`dask worker ADDRESS`) and resume")
+        return self._threads
+
+
+def batch_outcomes(future, watchdog: Watchdog, count: int) -> list[dict]:
+    """The batch's ``count`` results, or as many failures if it could not run (its worker died too often)."""
+    if future.status == "cancelled":  # the client cancels only when it loses the scheduler
+        watchdog.check()
+        raise SchedulerLost("a task was cancelled by the scheduler (did it restart?)")
+    try:
+        return _result(future, watchdog)
+    except ClusterError:  # the watchdog's: no worker left, or the scheduler gone
+        raise
+    except ImportError as err:  # run_tasks could not be unpickled: the worker lacks the package
+        raise WorkerEnvironmentError(f"a worker cannot import the campaign's code ({type(err).__name__}: {err}); "
+                                     + ADVICE) from None
+    except Exception as err:  # e.g. KilledWorker: its workers died while running it
+        return [{"ok": False, "stage": "worker", "runs": 0, "error": f"{type(err).__name__}: {err}"}] * count
+
+
+def _result(future, watchdog: Watchdog):
+    """``future.result()``, asking the watchdog every ``POLL_S``: when the worker holding a finished
+    task's result dies before the client has it, the scheduler computes the task again, and there
+    may be no worker left to do it (measured: the client waited on that result for ever)."""
+    while True:
+        try:
+            return future.result(timeout=POLL_S)
+        except TimeoutError:
+            watchdog.check()
+
+
+def forget_plugin(client, plugin: str) -> None:
+    """Unregister the FMU plugin, waiting at most ``_UNREGISTER_S``: the scheduler asks every worker,
+    and a worker that is dying as the campaign ends can hold its answer up. A failure or a late
+    answer loses nothing (the files stay in the workers' local directories)."""
+    def unregister() -> None:
+        try:
+            client.unregister_worker_plugin(plugin)
+        except Exception:
+            pass
+
+    thread = threading.Thread(target=unregister, name="orthoglide-unregister-plugin", daemon=True)
+    thread.start()
+    thread.join(_UNREGISTER_S)
+
+
+def quiet_client_logs() -> None:
+    import logging
+
+    for name in ("distributed.client", "distributed.utils", "distributed.core"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+def close_client(client, cluster) -> None:
+    """Close the client (quickly if its scheduler is gone) and our LocalCluster."""
+    try:
+        client.close(timeout=5 if client.status == "running" else 1)
+    except Exception:  # a client without scheduler may fail to close cleanly; nothing is left to save
+        pass
+    if cluster is not None:
+        cluster.close()
