@@ -94,7 +94,7 @@ class CLoop:
         self.library, self.components, self.width = library, list(components), width
         self._keep: list = []  # the arrays the structures point to
         self.first, self.n_first = self._ops(first)
-        self.plan, self.n_plan = self._ops(plan)
+        self.plan, self.n_plan = (self.first, self.n_first) if plan is first else self._ops(plan)
         self._operations = (list(first), list(plan))  # to name the failed call
         functions = [c._raw(c._calls["do_step"]) for c in self.components]
         self.step_versions = (c_int * len(functions))(*[c.fmi_major for c in self.components])

@@ -276,7 +276,7 @@ class Master:
         h = self.step_size
         cache = [0.0] * width
         plan = [self._action(op, cache) for op in plan_ops]
-        first = [self._action(op, cache) for op in first_ops]
+        first = plan if first_ops is plan_ops else [self._action(op, cache) for op in first_ops]
         steppers = [p.component.stepper() for p in ports]
         report_every = max(1, steps // 100)
         for k in range(steps + 1):
