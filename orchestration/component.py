@@ -37,7 +37,7 @@ from .model_descriptions import model_description
 from .parameter_types import convert_parameter
 from .prototypes import memoized
 
-__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
+__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES", "unzip_root"]
 
 STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 REAL_TYPES = ("Real", "Float64")  # FMI 2, FMI 3
@@ -99,7 +99,7 @@ def _needed_to_run(name: str) -> bool:
     return name == "modelDescription.xml" or name.startswith(("resources/", *_PLATFORM_BINARIES))
 
 
-def _unzip_root() -> str | None:
+def unzip_root() -> str | None:
     """Folder to unzip FMUs into: ``$ORTHOGLIDE_UNZIP_DIR`` if set; the system's temporary folder
     (None) if ``$TMPDIR`` is set, since the user chose it; else ``/dev/shm`` where it is a writable
     memory file system that allows executing (a binary is loaded from there); else None. Creating
@@ -166,11 +166,11 @@ def _unzip(path: Path, root: str | None) -> str:
 def _extract(path: Path, reuse: bool) -> str:
     """Unzip the FMU; with ``reuse`` once per file version and process (removed at exit).
 
-    A single use goes to :func:`_unzip_root` (removed when the component closes); a reused copy to
+    A single use goes to :func:`unzip_root` (removed when the component closes); a reused copy to
     the system's temporary folder, since a worker that is killed leaves it behind and memory is not
     the place for that."""
     if not reuse:
-        return _unzip(path, _unzip_root())
+        return _unzip(path, unzip_root())
     stat = path.stat()
     key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
     if key not in _extracted:

@@ -41,12 +41,12 @@ def test_pythonfmu_resources_are_unzipped(fmu_dir, tmp_path, monkeypatch):
 
 def test_unzip_root_honours_the_users_choice(monkeypatch, tmp_path):
     monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
-    assert component._unzip_root() == str(tmp_path)
+    assert component.unzip_root() == str(tmp_path)
     monkeypatch.delenv("ORTHOGLIDE_UNZIP_DIR")
     monkeypatch.setenv("TMPDIR", str(tmp_path))
-    assert component._unzip_root() is None  # the system's temporary folder, i.e. $TMPDIR
+    assert component.unzip_root() is None  # the system's temporary folder, i.e. $TMPDIR
     monkeypatch.delenv("TMPDIR")
-    root = component._unzip_root()
+    root = component.unzip_root()
     if os.path.isdir("/dev/shm") and not os.statvfs("/dev/shm").f_flag & (os.ST_NOEXEC | os.ST_RDONLY):
         assert root == "/dev/shm"
     else:

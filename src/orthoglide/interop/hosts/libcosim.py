@@ -103,7 +103,8 @@ def c_host() -> Path:
     compiled once into the user cache (rebuilt when the source or the library changes)."""
     import hashlib
     import os
-    import shutil
+
+    from native_fmus.compiler import find_c_compiler
 
     from .ecos import _cache_dir
 
@@ -114,7 +115,7 @@ def c_host() -> Path:
     target = _cache_dir() / f"libcosim_host-{digest.hexdigest()[:16]}"
     if target.is_file() and os.access(target, os.X_OK):
         return target
-    cc = next((c for c in (os.environ.get("CC"), "cc", "gcc") if c and shutil.which(c)), None)
+    cc = find_c_compiler()
     if cc is None:
         raise HostError(HOST, "no C compiler to build the C host of libcosim (scripts/install-system-deps.sh)")
     target.parent.mkdir(parents=True, exist_ok=True)
