@@ -65,7 +65,11 @@ class ComponentPool:
         """End ``component``'s run: free its instance and keep it for the next run, or, if not
         ``reusable`` (its run failed, or its file changed), close it."""
         key = self._keys.get(id(component))
-        if not reusable or key is None or not component.path.is_file() or self._key(component.name, component.path) != key:
+        try:
+            unchanged = key is not None and self._key(component.name, component.path) == key
+        except OSError:  # the file is gone
+            unchanged = False
+        if not reusable or not unchanged:
             self._keys.pop(id(component), None)
             component.close()
             return
