@@ -41,23 +41,9 @@ def fmu_dir() -> Path:
 
 
 def _native_is_current(fmu_dir: Path) -> bool:
-    from native_fmus import NATIVE_MODELS, native_source_hash
+    from native_builds import native_build_is_current
 
-    manifest = fmu_dir / "native" / "manifest.json"
-    python_manifest = fmu_dir / "manifest.json"
-    if not manifest.exists() or not python_manifest.exists():
-        return False
-    data = json.loads(manifest.read_text())
-    if data.get("native_source_hash") != native_source_hash():
-        return False
-    if data.get("source_hash") != json.loads(python_manifest.read_text()).get("source_hash"):
-        return False
-    from native_fmus.compiler import MINGW
-
-    win64 = shutil.which(MINGW) is not None  # a build without the DLL is stale once mingw-w64 is there
-    fmus = data.get("fmus", {})
-    return all(m.model_identifier in fmus and fmus[m.model_identifier].get("win64") == win64
-               and (fmu_dir / "native" / f"{m.model_identifier}.fmu").exists() for m in NATIVE_MODELS)
+    return native_build_is_current(fmu_dir, "native")
 
 
 @pytest.fixture(scope="session")
