@@ -1,4 +1,4 @@
-"""Metrics on hand-computed signals (orthoglide.analysis.metrics)."""
+"""Metrics on hand-computed signals (orthoglide.analysis.metrics, .force_metrics, .load_step, .table)."""
 
 from __future__ import annotations
 
@@ -9,21 +9,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from orthoglide.analysis import metrics
+from orthoglide.analysis import force_metrics, load_step, metrics
+from orthoglide.analysis.force_metrics import force_noise_rms, force_peak
+from orthoglide.analysis.load_step import load_step_metrics
 from orthoglide.analysis.metrics import (
     MissingColumnsError,
-    RunMetrics,
-    force_noise_rms,
-    force_peak,
-    load_step_metrics,
     max_error,
-    metrics_table,
     rms_error,
     rmse_eq22,
-    run_metrics,
     tracking_errors,
     window,
 )
+from orthoglide.analysis.table import RunMetrics, metrics_table, run_metrics
 
 TE = 2.5e-3  # sample time [s]
 
@@ -39,8 +36,9 @@ def result(n: int = 8, error=(0.0, 0.0, 0.0), force=(0.0, 0.0, 0.0), t0: float =
     return pd.DataFrame(data)
 
 
-def test_doctests():
-    failed, attempted = doctest.testmod(metrics)
+@pytest.mark.parametrize("module", [metrics, force_metrics, load_step], ids=lambda m: m.__name__)
+def test_doctests(module):
+    failed, attempted = doctest.testmod(module)
     assert attempted > 0 and failed == 0
 
 

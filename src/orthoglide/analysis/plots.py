@@ -139,7 +139,7 @@ def plot_rmse_vs_acceleration(metrics: pd.DataFrame, out: str | Path) -> Path:
     Parameters
     ----------
     metrics : pandas.DataFrame
-        Metrics table (:func:`orthoglide.analysis.metrics.metrics_table`) with the columns
+        Metrics table (:func:`orthoglide.analysis.table.metrics_table`) with the columns
         ``trajectory``, ``controller``, ``max_acceleration_mps2`` [m/s²], ``rmse_m`` [m].
     out : str or pathlib.Path
         PNG file to write.

@@ -32,7 +32,9 @@ import pandas as pd
 
 from orchestration.results import atomic_write_text, ensure_writable_folder
 
-from ..analysis import metrics as M
+from ..analysis.force_metrics import force_excess_share
+from ..analysis.load_step import load_step_metrics
+from ..analysis.table import metrics_table, run_metrics
 from ..progress import progress_callback
 from ..simulation.scenarios import Scenario, reference_trajectory
 
@@ -203,11 +205,11 @@ def tracking_table(jobs: list[RunJob], runs_dir: Path, ok: set[str]) -> pd.DataF
         if job.key not in ok or clean_key not in ok:
             continue
         traj = reference_trajectory(job.scenario)
-        rows.append(M.run_metrics(_read(runs_dir, job.key), trajectory=lab["trajectory"],
-                                  controller=lab["controller"], max_acceleration_mps2=lab["max_acceleration"],
-                                  clean_df=_read(runs_dir, clean_key), t_start=traj.start_delay,
-                                  t_end=traj.end_time))
-    return M.metrics_table(rows)
+        rows.append(run_metrics(_read(runs_dir, job.key), trajectory=lab["trajectory"],
+                                controller=lab["controller"], max_acceleration_mps2=lab["max_acceleration"],
+                                clean_df=_read(runs_dir, clean_key), t_start=traj.start_delay,
+                                t_end=traj.end_time))
+    return metrics_table(rows)
 
 
 def force_excess_table(jobs: list[RunJob], runs_dir: Path, ok: set[str], limit: float = 400.0) -> pd.DataFrame:
@@ -216,7 +218,7 @@ def force_excess_table(jobs: list[RunJob], runs_dir: Path, ok: set[str], limit: 
     for job in jobs:
         lab = job.labels
         if lab.get("group") == "tracking" and lab["noisy"] and job.key in ok:
-            shares.setdefault(lab["controller"], []).append(M.force_excess_share(_read(runs_dir, job.key), limit))
+            shares.setdefault(lab["controller"], []).append(force_excess_share(_read(runs_dir, job.key), limit))
     return pd.DataFrame([{"controller": c, "force_limit_N": limit, "share_of_samples_above": float(np.mean(v))}
                          for c, v in shares.items()])
 
@@ -227,7 +229,7 @@ def disturbance_table(runs_dir: Path, ok: set[str]) -> pd.DataFrame:
         key = f"load_{c}_clean"
         if key not in ok:
             continue
-        peak, settling = M.load_step_metrics(_read(runs_dir, key), LOAD_TIME)
+        peak, settling = load_step_metrics(_read(runs_dir, key), LOAD_TIME)
         rows.append({"controller": c, "load_mass_kg": LOAD_MASS, "peak_error_m": peak,
                      "settling_time_s": settling})
     return pd.DataFrame(rows, columns=["controller", "load_mass_kg", "peak_error_m", "settling_time_s"])
@@ -246,10 +248,10 @@ def tradeoff_table(designs: Mapping[str, str | None], jobs: list[RunJob], runs_d
             continue
         job = next(j for j in jobs if j.key == keys[0])
         traj = reference_trajectory(job.scenario)
-        run = M.run_metrics(_read(runs_dir, keys[0]), trajectory="triangle", controller="rgpc",
-                            max_acceleration_mps2=TRADEOFF_ACCELERATION, clean_df=_read(runs_dir, keys[1]),
-                            t_start=traj.start_delay, t_end=traj.end_time)
-        peak, settling = M.load_step_metrics(_read(runs_dir, keys[2]), LOAD_TIME)
+        run = run_metrics(_read(runs_dir, keys[0]), trajectory="triangle", controller="rgpc",
+                          max_acceleration_mps2=TRADEOFF_ACCELERATION, clean_df=_read(runs_dir, keys[1]),
+                          t_start=traj.start_delay, t_end=traj.end_time)
+        peak, settling = load_step_metrics(_read(runs_dir, keys[2]), LOAD_TIME)
         rows.append({"setting": label, "feasible": True, "force_noise_rms_N": run.force_noise_rms_N,
                      "settling_time_s": settling, "rmse_m": run.rmse_m, "load_peak_error_m": peak})
     return pd.DataFrame(rows)

@@ -9,7 +9,7 @@ each:
   without it: RMSE (eq. 22 as printed), max error and force peak on the noisy run, force noise = RMS
   difference of the forces between the two;
 - a noise-free hold run with a 1 kg step load at 0.1 s: peak error and settling time
-  (:func:`orthoglide.analysis.metrics.load_step_metrics`).
+  (:func:`orthoglide.analysis.load_step.load_step_metrics`).
 
 Draws. Sample i takes its own generator ``default_rng(SeedSequence(seed, spawn_key=(i,)))``, the
 i-th child of ``SeedSequence(seed)``: its parameters (drawn in the order of

@@ -106,7 +106,8 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
     stage ``environment`` when this worker's packages differ from ``expected_environment`` (the
     client's :func:`~.environment.describe_environment`): then nothing runs.
     """
-    from ...analysis import metrics as M
+    from ...analysis.load_step import load_step_metrics
+    from ...analysis.table import run_metrics
     from ...simulation.runner import run_scenario
     from ...simulation.scenarios import Scenario, reference_trajectory
     from .environment import environment_mismatch
@@ -138,11 +139,11 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
             results[stage] = _frame(run_scenario(scenario, pool=_pool()))
         stage = "metrics"
         traj = reference_trajectory(tracking)
-        row = M.run_metrics(results["tracking with noise"], trajectory=task["trajectory"],
-                            controller=task["controller"], max_acceleration_mps2=task["max_acceleration"],
-                            clean_df=results["tracking without noise"], t_start=traj.start_delay,
-                            t_end=traj.end_time)
-        peak, settling = M.load_step_metrics(results["load step"], task["load_time"])
+        row = run_metrics(results["tracking with noise"], trajectory=task["trajectory"],
+                          controller=task["controller"], max_acceleration_mps2=task["max_acceleration"],
+                          clean_df=results["tracking without noise"], t_start=traj.start_delay,
+                          t_end=traj.end_time)
+        peak, settling = load_step_metrics(results["load step"], task["load_time"])
     except Exception as err:  # one failed run must not lose the others
         return {"ok": False, "stage": stage, "runs": runs,
                 "error": f"{type(err).__name__}: {err}".strip(),
