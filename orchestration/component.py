@@ -4,22 +4,15 @@ call and the simulation time, and the FMU's log kept for the message.
 
 FMI 2.0 FMUs run through FMPy's ``FMU2Slave``, FMI 3.0 FMUs through ``FMU3Slave`` (chosen from the
 modelDescription's fmiVersion). The API is the same for both: a Real of FMI 2 and a Float64 of
-FMI 3 are both "real" here (:data:`REAL_TYPES`), an Integer and an Int32 both "integer".
+FMI 3 are both "real" here (:data:`REAL_TYPES`), an Integer and an Int32 both "integer". Where the
+FMU is unzipped is :mod:`.extraction`'s concern.
 """
 
 from __future__ import annotations
 
-import atexit
-import multiprocessing.util
-import os
-import shutil
-import sys
-import tempfile
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-import fmpy
-from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 from fmpy.fmi2 import (
@@ -33,11 +26,12 @@ from ctypes import byref, c_double, c_uint, c_void_p, cdll
 from ctypes.util import find_library
 from typing import Callable
 
+from . import extraction
 from .model_descriptions import model_description
 from .parameter_types import convert_parameter
 from .prototypes import memoized
 
-__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES", "unzip_root"]
+__all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
 
 STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 REAL_TYPES = ("Real", "Float64")  # FMI 2, FMI 3
@@ -71,111 +65,6 @@ class FmuError(RuntimeError):
         super().__init__(text)
         self.component, self.call, self.time, self.detail = component, call, time, detail
         self.log = list(log)
-
-
-_extracted: dict[tuple, str] = {}  # (file, size, mtime) -> folder, for reuse_extraction
-
-
-def _remove_extracted() -> None:
-    for folder in _extracted.values():
-        shutil.rmtree(folder, ignore_errors=True)
-    _extracted.clear()
-
-
-atexit.register(_remove_extracted)
-# worker processes of a multiprocessing pool end with os._exit, which skips atexit: multiprocessing
-# runs its own finalizers there (util._exit_function)
-multiprocessing.util.Finalize(None, _remove_extracted, exitpriority=10)
-
-
-#: Binary folders of this platform (FMI 2 and FMI 3 names): those of other platforms are not unzipped
-_PLATFORM_BINARIES = (f"binaries/{fmpy.platform}/", f"binaries/{fmpy.platform_tuple}/")
-
-
-def _needed_to_run(name: str) -> bool:
-    """What an importer needs to run an FMU here: its modelDescription, this platform's binary and
-    its resources. sources/, documentation/ and other platforms' binaries are left in the archive
-    (a native FMU carries about 0.5 MB of them; unzipping and removing them was most of a short run)."""
-    return name == "modelDescription.xml" or name.startswith(("resources/", *_PLATFORM_BINARIES))
-
-
-def unzip_root() -> str | None:
-    """Folder to unzip FMUs into: ``$ORTHOGLIDE_UNZIP_DIR`` if set; the system's temporary folder
-    (None) if ``$TMPDIR`` is set, since the user chose it; else ``/dev/shm`` where it is a writable
-    memory file system that allows executing (a binary is loaded from there); else None. Creating
-    and removing the few folders of an extraction cost about 5 ms each on this VM's disk and 0.04 ms
-    in memory: most of a short native run."""
-    chosen = os.environ.get("ORTHOGLIDE_UNZIP_DIR")
-    if chosen:
-        return chosen
-    if os.environ.get("TMPDIR"):
-        return None
-    shm = "/dev/shm"
-    try:
-        flags = os.statvfs(shm).f_flag
-    except OSError:
-        return None
-    return shm if not flags & (os.ST_NOEXEC | os.ST_RDONLY) and os.access(shm, os.W_OK | os.X_OK) else None
-
-
-_PREFIX = "orthoglide-fmu-"  # extraction folders: orthoglide-fmu-<pid>-<random>
-_swept: set[str] = set()  # roots already swept by this process
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # another user's live process
-        return True
-    return True
-
-
-def _sweep(root: str) -> None:
-    """Remove the extraction folders that processes which no longer exist left in ``root`` (a
-    killed worker's; an ordinary exit removes its own), once per root and process."""
-    if root in _swept:
-        return
-    _swept.add(root)
-    try:
-        names = os.listdir(root)
-    except OSError:
-        return
-    for name in names:
-        pid = name[len(_PREFIX):].split("-", 1)[0] if name.startswith(_PREFIX) else ""
-        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
-            shutil.rmtree(os.path.join(root, name), ignore_errors=True)
-
-
-def _forget_resources(unzip_dir: str) -> None:
-    """Take the FMU's ``resources/`` out of ``sys.path`` before its folder goes: pythonfmu's loader
-    put it first there, so that its script imports its bundled packages, and a later import of the
-    same name in this process would otherwise be looked for in a removed folder."""
-    resources = os.path.join(unzip_dir, "resources")
-    sys.path[:] = [entry for entry in sys.path if entry != resources]
-
-
-def _unzip(path: Path, root: str | None) -> str:
-    root = root or tempfile.gettempdir()
-    _sweep(root)
-    folder = tempfile.mkdtemp(prefix=f"{_PREFIX}{os.getpid()}-", dir=root)
-    return extract(str(path), unzipdir=folder, include=_needed_to_run)
-
-
-def _extract(path: Path, reuse: bool) -> str:
-    """Unzip the FMU; with ``reuse`` once per file version and process (removed at exit).
-
-    A single use goes to :func:`unzip_root` (removed when the component closes); a reused copy to
-    the system's temporary folder, since a worker that is killed leaves it behind and memory is not
-    the place for that."""
-    if not reuse:
-        return _unzip(path, unzip_root())
-    stat = path.stat()
-    key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
-    if key not in _extracted:
-        _extracted[key] = _unzip(path, None)
-    return _extracted[key]
 
 
 class FmuComponent:
@@ -212,7 +101,7 @@ class FmuComponent:
             raise FmuError(name, "load", None, f"{self.path} is an FMI {version} FMU; FMI 2.0 and 3.0 are supported")
         self.fmi_major = int(version[0])
         self._calls = _CALLS[self.fmi_major]
-        self._unzip_dir = _extract(self.path, reuse_extraction)
+        self._unzip_dir = extraction.extract(self.path, reuse_extraction)
         slave = _FMU2Slave if self.fmi_major == 2 else _FMU3Slave
         self._slave = slave(
             guid=self.model_description.guid,  # FMPy's name for FMI 3's instantiationToken too
@@ -434,8 +323,7 @@ class FmuComponent:
             self._end(unload=True)
         finally:
             if not self._reuse:
-                _forget_resources(self._unzip_dir)
-                shutil.rmtree(self._unzip_dir, ignore_errors=True)
+                extraction.remove(self._unzip_dir)
 
     def _end(self, unload: bool) -> None:
         """Terminate (if initialised), free the instance (if any) and, with ``unload``, the library;

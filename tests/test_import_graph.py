@@ -1,4 +1,4 @@
-"""No import cycles in ``src/`` and ``orchestration/``, and no oversized module in ``src/orthoglide/``.
+"""No import cycles in ``src/`` and ``orchestration/``, and no module there over 400 lines.
 
 The graph is read from the modules' own source with :mod:`ast` (nothing is imported): every
 ``import`` and ``from ... import`` statement, also those inside functions, relative imports resolved
@@ -15,8 +15,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-MAX_LINES = 400  # "about 400": a longer module must say in its docstring why it is kept whole
-SIZE_SLACK = 1.2
+MAX_LINES = 400  # a longer module is split by concern: no exception
 
 
 def module_name(path: Path, root: Path) -> str:
@@ -102,9 +101,11 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+PROJECT_FOLDERS = {ROOT / "src": ROOT / "src", ROOT / "orchestration": ROOT}
+
+
 def project_graph() -> dict[str, set[str]]:
-    folders = {ROOT / "src": ROOT / "src", ROOT / "orchestration": ROOT}
-    return import_graph(discover(folders))
+    return import_graph(discover(PROJECT_FOLDERS))
 
 
 # -- the finder itself ---------------------------------------------------------------------------------
@@ -120,7 +121,7 @@ def test_cycle_finder_on_small_graphs():
 
 
 def test_graph_builder_finds_a_cycle_through_relative_imports_inside_functions(tmp_path):
-    """The cycle issue 9 removed: cli imports campaign at the top, campaign imports cli in a function."""
+    """A cycle of the kind the CLI once had: cli imports campaign at the top, campaign imports cli in a function."""
     pkg = tmp_path / "pkg"
     (pkg / "sub").mkdir(parents=True)
     (pkg / "__init__.py").write_text("")
@@ -155,13 +156,9 @@ def test_no_import_cycles_in_src_and_orchestration():
     assert cycle is None, "import cycle: " + " -> ".join(cycle)
 
 
-def test_orthoglide_modules_stay_about_400_lines_or_say_why():
-    too_long = []
-    for path in sorted((ROOT / "src" / "orthoglide").rglob("*.py")):
-        text = path.read_text(encoding="utf-8")
-        lines = text.count("\n")
-        doc = ast.get_docstring(ast.parse(text)) or ""
-        if lines > MAX_LINES * SIZE_SLACK or (lines > MAX_LINES and "Kept whole" not in doc):
-            too_long.append(f"{path.relative_to(ROOT)} ({lines} lines)")
-    assert not too_long, ("split these modules by concern, or (up to about 480 lines) say in the docstring "
-                          "'Kept whole' and why: " + ", ".join(too_long))
+def test_no_module_is_over_400_lines():
+    modules = discover(PROJECT_FOLDERS)
+    assert {"orchestration.component", "orthoglide.analysis.metrics", "orthoglide_model.plant"} <= set(modules)
+    too_long = [f"{path.relative_to(ROOT)} ({lines} lines)" for path in modules.values()
+                if (lines := path.read_text(encoding="utf-8").count("\n")) > MAX_LINES]
+    assert not too_long, f"split these modules by concern (at most {MAX_LINES} lines each): " + ", ".join(too_long)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import fmpy
 
-import orchestration.component as component
+import orchestration.extraction as extraction
 from orchestration import FmuComponent
 
 
@@ -41,12 +41,12 @@ def test_pythonfmu_resources_are_unzipped(fmu_dir, tmp_path, monkeypatch):
 
 def test_unzip_root_honours_the_users_choice(monkeypatch, tmp_path):
     monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
-    assert component.unzip_root() == str(tmp_path)
+    assert extraction.unzip_root() == str(tmp_path)
     monkeypatch.delenv("ORTHOGLIDE_UNZIP_DIR")
     monkeypatch.setenv("TMPDIR", str(tmp_path))
-    assert component.unzip_root() is None  # the system's temporary folder, i.e. $TMPDIR
+    assert extraction.unzip_root() is None  # the system's temporary folder, i.e. $TMPDIR
     monkeypatch.delenv("TMPDIR")
-    root = component.unzip_root()
+    root = extraction.unzip_root()
     if os.path.isdir("/dev/shm") and not os.statvfs("/dev/shm").f_flag & (os.ST_NOEXEC | os.ST_RDONLY):
         assert root == "/dev/shm"
     else:
@@ -61,15 +61,15 @@ def test_folders_left_by_dead_processes_are_removed(native_fmu_dir, tmp_path, mo
     monkeypatch.setenv("ORTHOGLIDE_UNZIP_DIR", str(tmp_path))
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
                           text=True, check=True)
-    left = tmp_path / f"{component._PREFIX}{dead.stdout.strip()}-abc"
+    left = tmp_path / f"{extraction._PREFIX}{dead.stdout.strip()}-abc"
     (left / "binaries").mkdir(parents=True)
-    alive = tmp_path / f"{component._PREFIX}{os.getppid()}-def"  # a live process (pytest's parent)
+    alive = tmp_path / f"{extraction._PREFIX}{os.getppid()}-def"  # a live process (pytest's parent)
     alive.mkdir()
     foreign = tmp_path / "fmu_unrelated"
     foreign.mkdir()
-    monkeypatch.setattr(component, "_swept", set())
+    monkeypatch.setattr(extraction, "_swept", set())
     with FmuComponent("plant", native_fmu_dir / "OrthoglidePlant.fmu") as plant:
-        assert Path(plant._unzip_dir).name.startswith(f"{component._PREFIX}{os.getpid()}-")
+        assert Path(plant._unzip_dir).name.startswith(f"{extraction._PREFIX}{os.getpid()}-")
     assert not left.exists() and alive.exists() and foreign.exists()
 
 

@@ -170,12 +170,12 @@ def run_process(host: str, command: Sequence[str], cwd: str | Path, env: Mapping
 
 def host_scratch(prefix: str):
     """A temporary folder for one host run (removed afterwards), where our master unzips FMUs: a
-    memory file system when there is a usable one (``orchestration.component.unzip_root``; the
+    memory file system when there is a usable one (``orchestration.extraction.unzip_root``; the
     user's ``$TMPDIR`` or ``$ORTHOGLIDE_UNZIP_DIR`` first). The host gets its subfolder ``tmp`` as
     ``TMPDIR``: ecos and libcosim unzip the SSP and every FMU into their temporary folder, and
     ecos 0.7.2 leaves its copy of the SSP there after every run (measured: one
     ``ecos_ssp_<uuid>`` folder of 0.7 MB per run)."""
-    from orchestration.component import unzip_root
+    from orchestration.extraction import unzip_root
 
     return tempfile.TemporaryDirectory(prefix=prefix, dir=unzip_root())
 
