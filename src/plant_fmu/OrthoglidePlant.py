@@ -10,7 +10,7 @@ from __future__ import annotations
 from fmu_support import DescribedSlave, Var
 from fmu_support.robot_parameters import model_parameter_vars, robot_parameters
 from fmu_support.workarounds import hold_script_namespace
-from orthoglide_model import PlantSimulator, RobotParameters
+from orthoglide_model import PlantSimulator, RobotParameters, gravity_compensation
 
 hold_script_namespace(globals())  # runs at every instantiation: see fmu_support.workarounds
 
@@ -24,8 +24,18 @@ def _vector(prefix: str, kind: str, what: str, unit: str, **extra) -> tuple[Var,
                  for i, a in zip((1, 2, 3), "xyz"))
 
 
+# Start values of the forces: the static forces that hold the platform at rest at its start pose
+# (the isotropic point) with the default parameters, g times the carriage, leg and platform masses
+# each actuator carries: (0, 72.594, 0) N. A connected input never sees its start value (the
+# controller sets it before every step); an FMU run alone on its DefaultExperiment (`fmpy simulate
+# OrthoglidePlant.fmu`) then rests at the isotropic point for the whole run instead of falling out
+# of the workspace at t = 0.29 s. Computed from the model, not typed in.
+HOLDING_FORCES = gravity_compensation((0.0, 0.0, 0.0), RobotParameters.nominal())
+_HOLDS = "; start: holds the platform at rest at the isotropic point with the default parameters"
+
 VARIABLES = (
-    *_vector("force", "input", "Actuator force Γ_i", "N", min=-1e4, max=1e4),
+    *(Var(f"force_{i}", "input", f"Actuator force Γ_i, axis {a} [N]{_HOLDS} ({start:.6g} N)", "N", start,
+          min=-1e4, max=1e4) for i, a, start in zip((1, 2, 3), "xyz", HOLDING_FORCES)),
     *_vector("q", "output", "True actuator position q_i", "m"),
     *_vector("qd", "output", "True actuator velocity q̇_i", "m/s"),
     *_vector("q_meas", "output", "Measured actuator position (true + Gaussian noise)", "m"),
@@ -63,7 +73,9 @@ class OrthoglidePlant(DescribedSlave):
     FEEDTHROUGH = False
     DESCRIPTION = ("Orthoglide parallel robot (3 orthogonal prismatic actuators, parallelogram legs): "
                    "direct dynamics integrated by RK4, actuator friction, parameter and leg-length errors, "
-                   "Gaussian sensor noise, step load on the platform. SI units.")
+                   "Gaussian sensor noise, step load on the platform. SI units. The force inputs start at the "
+                   "static forces that hold the platform at rest at the isotropic point (default parameters), "
+                   "so that the FMU run alone on its default experiment rests there.")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

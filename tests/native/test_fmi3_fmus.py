@@ -22,9 +22,6 @@ from native_fmus.compiler import MINGW
 
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
 FMI3_TYPE = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
-# stop times [s] of a run of each FMU alone: the plant falls under gravity without forces and
-# leaves the workspace after ~0.29 s, so it runs 0.2 s; the others run their default experiment
-ALONE_STOP = {"OrthoglidePlant": 0.2}
 # a controller alone with its start inputs rests; a 1 mm reference step on axis x moves it [m]
 ALONE_START = {c: {"q_ref_preview_1": 0.31158} for c in ("CtcController", "GpcController", "RgpcController")}
 
@@ -96,9 +93,9 @@ def test_controllers_declare_their_feedthrough(native_fmi3_fmu_dir):
 
 @pytest.mark.parametrize("model", MODELS)
 def test_fmpy_simulate_runs_it_alone_like_the_fmi2_twin(native_fmu_dir, native_fmi3_fmu_dir, model):
-    stop, start = ALONE_STOP.get(model), ALONE_START.get(model, {})
-    fmi2 = simulate_fmu(str(native_fmu_dir / f"{model}.fmu"), stop_time=stop, start_values=start)
-    fmi3 = simulate_fmu(str(native_fmi3_fmu_dir / f"{model}.fmu"), stop_time=stop, start_values=start)
+    start = ALONE_START.get(model, {})  # each runs its default experiment (the plant rests, held)
+    fmi2 = simulate_fmu(str(native_fmu_dir / f"{model}.fmu"), start_values=start)
+    fmi3 = simulate_fmu(str(native_fmi3_fmu_dir / f"{model}.fmu"), start_values=start)
     assert fmi3.dtype.names == fmi2.dtype.names and len(fmi3) == len(fmi2) > 10
     for name in fmi2.dtype.names:
         assert np.array_equal(fmi3[name], fmi2[name]), name

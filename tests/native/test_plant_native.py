@@ -174,7 +174,7 @@ def test_non_finite_force_is_refused_like_the_python_twin(fmu_dir, native_fmu_di
     for path in (fmu_dir / "OrthoglidePlant.fmu", native_fmu_dir / "OrthoglidePlant.fmu"):
         with instance(path) as plant:
             plant.initialize()
-            plant.set({"force_1": math.nan})
+            plant.set({"force_1": math.nan, "force_2": 0.0, "force_3": 0.0})
             with pytest.raises(FMICallException):
                 plant.slave.doStep(0.0, 2.5e-3)
             messages.append(plant.log[-1])
@@ -270,14 +270,15 @@ def test_fmpy_simulate_ends_where_the_platform_leaves_the_workspace(native_fmu_d
         "import sys\n"
         "from fmpy import simulate_fmu\n"
         "r = simulate_fmu(sys.argv[1], stop_time=2.0, step_size=2.5e-3,\n"
-        "                 start_values={'position_noise_variance': 0.0})\n"
+        "                 start_values={'position_noise_variance': 0.0, 'force_2': 0.0})\n"
         "print('RESULT', r['time'][-1], r['y'][-1])\n"
     )
     done = subprocess.run([sys.executable, "-c", script, str(native_fmu_dir / "OrthoglidePlant.fmu")],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     last_time, last_y = done.stdout.split("RESULT")[-1].split()
-    # free fall with no force leaves the 200 mm cube (lower face y = -0.12678 m) in the step that
-    # ends at 0.295 s, far before 2 s; the last sample is the last state inside the cube
+    # free fall with no force (force_2 = 0; its start value would hold the platform) leaves the
+    # 200 mm cube (lower face y = -0.12678 m) in the step that ends at 0.295 s, far before 2 s; the
+    # last sample is the last state inside the cube
     assert float(last_time) == pytest.approx(0.2925, abs=1e-12)
     assert -0.12678 <= float(last_y) < -0.12
