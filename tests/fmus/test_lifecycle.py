@@ -70,6 +70,7 @@ def test_reset_and_rerun_gives_the_same_result(fmu_dir, name):
 def test_terminate_and_free_after_an_error_then_start_again(fmu_dir):
     with FmuComponent("falling", fmu_dir / "OrthoglidePlant.fmu") as comp:
         comp.instantiate()
+        comp.set_parameters({"force_2": 0.0})  # no holding force: it falls out of the workspace
         comp.initialize(0.0)
         with pytest.raises(FmuError, match="left the workspace"):
             for k in range(400):

@@ -50,7 +50,7 @@ def test_a_mismatch_stops_the_master_before_any_instantiation(fmu_dir, monkeypat
 def test_text_values_reach_the_fmu_converted(fmu_dir):
     with FmuComponent("plant", fmu_dir / "OrthoglidePlant.fmu") as plant:
         plant.instantiate()
-        plant.set_parameters({"gravity": "0", "seed": "5", "position_noise_variance": "0"})
+        plant.set_parameters({"gravity": "0", "seed": "5", "position_noise_variance": "0", "force_2": "0"})
         plant.initialize(0.0)
         vr = plant.value_references(["y"])
         plant.do_step(0.0, 0.1)
