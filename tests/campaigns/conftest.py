@@ -1,6 +1,8 @@
 """A Dask cluster as a user starts one: ``dask scheduler`` and ``dask worker`` as separate processes,
 each listening on 127.0.0.1 only on a free port, each in its own process group, all stopped by
-their id when the test ends, whether it passed or not."""
+their id when the test ends, whether it passed or not. (``--no-dashboard`` still leaves each
+process an HTTP server, on every interface unless ``--dashboard-address`` says otherwise: it is
+bound to 127.0.0.1 too.)"""
 
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from pathlib import Path
 import pytest
 
 BIN = Path(sys.executable).parent
+LOOPBACK_HTTP = "127.0.0.1:0"  # the HTTP server of a Dask process (health, info pages): loopback, a free port
 START_TIMEOUT_S = 60.0  # a loaded 2-core machine starts a Dask process in a few seconds
 
 
@@ -41,36 +44,41 @@ class DaskProcesses:
         path = self.folder / f"{name}.log"
         return path.read_text(errors="replace") if path.exists() else ""
 
-    def scheduler(self, name: str = "scheduler") -> tuple[str, subprocess.Popen]:
-        """A ``dask scheduler`` on 127.0.0.1 and a free port; its address once it listens."""
+    def scheduler(self, name: str = "scheduler", tls: list[str] | None = None) -> tuple[str, subprocess.Popen]:
+        """A ``dask scheduler`` on 127.0.0.1 and a free port; its address once it listens. ``tls``: its
+        ``--tls-*`` options (it then speaks TLS only)."""
         info = self.folder / f"{name}.json"
+        protocol = ["--protocol", "tls", *tls] if tls else []
         proc = self.spawn([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                           "--no-dashboard", "--scheduler-file", str(info)], name)
+                           "--no-dashboard", "--dashboard-address", LOOPBACK_HTTP, "--scheduler-file", str(info),
+                           *protocol], name)
         deadline = time.monotonic() + START_TIMEOUT_S
         while not info.exists():
             if proc.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError(f"dask scheduler did not start:\n{self.log(name)}")
             time.sleep(0.05)
         address = json.loads(info.read_text())["address"]
-        assert address.startswith("tcp://127.0.0.1:"), address
+        assert address.startswith(("tls" if tls else "tcp") + "://127.0.0.1:"), address
         return address, proc
 
     def worker(self, address: str, name: str, python: str | None = None,
-               env: dict | None = None) -> subprocess.Popen:
-        """A ``dask worker`` (nanny + one worker process, one thread) on 127.0.0.1, named ``name``."""
+               env: dict | None = None, tls: list[str] | None = None) -> subprocess.Popen:
+        """A ``dask worker`` (nanny + one worker process, one thread) on 127.0.0.1, named ``name``;
+        ``tls``: its ``--tls-*`` options."""
         command = [python, "-m", "distributed.cli.dask_worker"] if python else [str(BIN / "dask"), "worker"]
         local = self.folder / f"{name}-space"
         local.mkdir(exist_ok=True)
         return self.spawn([*command, address, "--host", "127.0.0.1", "--nthreads", "1", "--nworkers", "1",
-                           "--no-dashboard", "--name", name, "--local-directory", str(local),
-                           "--death-timeout", "60"], name, env=env)
+                           "--no-dashboard", "--dashboard-address", LOOPBACK_HTTP, "--name", name,
+                           "--local-directory", str(local),
+                           "--death-timeout", "60", *(tls or [])], name, env=env)
 
-    def wait_for_workers(self, address: str, names: set[str]) -> dict[str, str]:
+    def wait_for_workers(self, address: str, names: set[str], security=None) -> dict[str, str]:
         """Wait until the workers ``names`` joined the scheduler; name -> worker address."""
         from distributed import Client
 
         deadline = time.monotonic() + START_TIMEOUT_S
-        with Client(address, timeout=START_TIMEOUT_S) as client:
+        with Client(address, timeout=START_TIMEOUT_S, security=security) as client:
             while True:
                 workers = client.scheduler_info(n_workers=-1)["workers"]
                 found = {w["name"]: addr for addr, w in workers.items() if w["name"] in names}

@@ -15,6 +15,8 @@ import pandas as pd
 import pytest
 
 from orthoglide.campaigns.montecarlo import PARAMETER_RANGES, draw_sample
+from orthoglide.campaigns.montecarlo.records import decode, record_files, task_key
+from orthoglide.campaigns.montecarlo.store import finished_keys
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="process groups and signals are POSIX")
 
@@ -32,9 +34,24 @@ def _argv(samples: int, fmu_dir: Path, address: str, out: Path) -> list[str]:
             "--out", str(out), "--cluster-timeout", "30"]
 
 
-def _finished(out: Path) -> list[Path]:
-    folder = out / "samples"
-    return sorted(folder.glob("s*_ctc.csv")) if folder.is_dir() else []
+def _finished(out: Path) -> list[str]:
+    """The keys of the tasks with an intact ``ok`` record in ``out/samples`` (the campaign may be writing)."""
+    return sorted(finished_keys(out / "samples"))
+
+
+def _record_files(out: Path) -> dict[str, tuple[int, bytes]]:
+    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in record_files(out / "samples")}
+
+
+def _tear_last_record(out: Path) -> str:
+    """Cut the last record of the newest record file in the middle, as a client killed mid-write
+    leaves it; return its task's key."""
+    path = record_files(out / "samples")[-1]
+    data = path.read_bytes()
+    start = data.rindex(b"\n", 0, len(data) - 1) + 1
+    sample, controller = data[start:].split(b" ")[2:4]
+    path.write_bytes(data[:start + (len(data) - start) // 2])
+    return task_key(int(sample), controller.decode())
 
 
 def _expected_failures(samples: int) -> list[int]:
@@ -89,18 +106,26 @@ def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_
     assert run.wait(timeout=60) == 128 + signal.SIGTERM
     out, err = dask_processes.output("stopped")
     assert "stopped by SIGTERM" in err and "Traceback" not in err, err
-    kept = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in _finished(stopped)}
-    assert 3 <= len(kept) < n - len(expected), "the campaign ended before SIGTERM"
-    assert len(pd.read_csv(stopped / "samples.csv")) == len(kept)  # the tables hold what finished
+    assert 3 <= len(_finished(stopped)) < n - len(expected), "the campaign ended before SIGTERM"
+    assert len(pd.read_csv(stopped / "samples.csv")) == len(_finished(stopped))  # the tables hold what finished
     command = shlex.split(err.split("resume with:", 1)[1].strip().splitlines()[0])
     assert command[:3] == ["orthoglide", "campaign", "montecarlo"] and command[-1] == "--resume"
+    # as if the client had been killed while it wrote its last record: that task must run again
+    torn = _tear_last_record(stopped)
+    kept, done = _record_files(stopped), set(_finished(stopped))
+    assert torn not in done and len(done) >= 2
 
     resumed = subprocess.run([str(Path(sys.executable).parent / "orthoglide"), *command[1:]], capture_output=True,
                              text=True, timeout=180)
     assert resumed.returncode == 1, resumed.stderr
-    assert f"{len(kept)} resumed" in resumed.stdout
-    assert {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in _finished(stopped)
-            if p.name in kept} == kept  # the finished tasks were not run again
+    assert f"{len(done)} resumed" in resumed.stdout
+    after = _record_files(stopped)
+    assert {name: after[name] for name in kept} == kept  # the earlier records were not touched
+    (new,) = set(after) - set(kept)  # one new record file, holding only the tasks not done before
+    added = [decode(line) for line in after[new][1].splitlines(keepends=True)]
+    added_keys = [task_key(sample, controller) for sample, controller, _, _ in added]
+    assert len(added_keys) == len(set(added_keys)) == n - len(done) and torn in added_keys
+    assert not done & set(added_keys)
     for name in OUTPUTS:
         assert (stopped / name).read_bytes() == (reference / name).read_bytes(), name
 
@@ -171,7 +196,7 @@ def test_lost_scheduler_exits_1_keeps_finished_samples_and_says_how_to_resume(da
     assert f"{len(kept)} finished task(s) kept in {out / 'samples'}; resume with:" in err
     assert f"--scheduler {address} --resume" in err
     rows = pd.read_csv(out / "samples.csv")  # the tables hold what finished
-    assert sorted(rows["sample"]) == sorted(int(p.name[1:7]) for p in kept)
+    assert sorted(rows["sample"]) == sorted(int(key[1:7]) for key in kept)
 
 
 def test_no_worker_left_exits_1_after_the_cluster_timeout(dask_processes, fmu_dir, native_fmu_dir, tmp_path):

@@ -133,8 +133,21 @@ def client_run_dirs(cluster):
         return list(client.run(lambda: dict(mc_worker._WORKER_FMU_DIRS)).values())
 
 
-def _mtimes(folder):
-    return {p.name: p.stat().st_mtime_ns for p in sorted(folder.glob("*.csv"))}
+def _record_files(folder):
+    from orthoglide.campaigns.montecarlo.records import record_files
+
+    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in record_files(folder)}
+
+
+def _drop_record(folder, sample: int, controller: str) -> None:
+    """Rewrite the record file that holds the task's record without it (a result that never arrived)."""
+    from orthoglide.campaigns.montecarlo.records import decode, record_files
+
+    for path in record_files(folder):
+        lines = path.read_bytes().splitlines(keepends=True)
+        kept = [line for line in lines if decode(line)[:2] != (sample, controller)]
+        if len(kept) < len(lines):
+            path.write_bytes(b"".join(kept))
 
 
 def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp_path):
@@ -205,16 +218,20 @@ def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp
     assert not any(p.startswith("orthoglide-fmus-") for names in plugins.values() for p in names)
     assert all(not d for d in client_run_dirs(cluster))  # and forgotten by the tasks' lookup
 
+    # the store: one record file for the 6 tasks, besides the tables
+    assert len(list((out / "samples").iterdir())) == 1
+
     # an interrupted campaign: one finished task lost, the tables gone; --resume computes only the
-    # missing task (and retries the failed ones), the finished files are not touched
+    # missing task (and retries the failed ones) into a new record file, the earlier one not touched
     before = samples.copy()
-    (out / "samples" / "s000002_rgpc.csv").unlink()
+    _drop_record(out / "samples", 2, "rgpc")
     (out / "samples.csv").unlink()
-    kept = _mtimes(out / "samples")
+    kept = _record_files(out / "samples")
     again = run_montecarlo(cfg, out, scheduler=cluster.scheduler_address, resume=True, progress=False)
     assert (again.executed, again.skipped) == (3, 3)
     assert again.runs == 3 + 2
-    assert {k: v for k, v in _mtimes(out / "samples").items() if k in kept} == kept
+    after = _record_files(out / "samples")
+    assert {k: v for k, v in after.items() if k in kept} == kept and len(after) == len(kept) + 1
     pd.testing.assert_frame_equal(pd.read_csv(out / "samples.csv"), before)  # same seed, same numbers
 
     # resuming with other settings is refused, naming what changed

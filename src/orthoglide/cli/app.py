@@ -46,12 +46,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
-    """Parse, with the values of ``--scenario FILE`` (run, export-ssp) as defaults that options override."""
+    """Parse, with the values of ``--scenario FILE`` (run, export-ssp) or ``--config FILE`` (campaign
+    montecarlo) as defaults that options override."""
     args = parser.parse_args(argv)
     if getattr(args, "scenario", None):
         from .scenario_file import load_scenario_file
 
         parser.commands.choices[args.command].set_defaults(**load_scenario_file(args.scenario))
+        args = parser.parse_args(argv)
+    elif getattr(args, "config", None):
+        from .cluster_file import load_cluster_file
+
+        parser.commands.choices[args.command].set_defaults(**load_cluster_file(args.config))
         args = parser.parse_args(argv)
     return args
 

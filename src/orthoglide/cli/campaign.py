@@ -66,7 +66,20 @@ def add_montecarlo_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--max-acceleration", type=number("--max-acceleration", "m/s²", 0.0, strict=True), default=5.0,
                        help="peak platform acceleration of the figure [m/s²] (default: 5)")
     group.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="existing Dask scheduler tcp://host:port (default: a LocalCluster)")
+                       help="existing Dask scheduler tcp://host:port, or tls://host:port with the three --tls-* "
+                       "files (default: a LocalCluster)")
+    group.add_argument("--tls-ca-file", default=None, metavar="CA.pem",
+                       help="TLS: the certificate of the CA that signs the cluster's certificates (PEM)")
+    group.add_argument("--tls-cert", default=None, metavar="CERT.pem",
+                       help="TLS: the client's certificate, signed by that CA (PEM)")
+    group.add_argument("--tls-key", default=None, metavar="KEY.pem",
+                       help="TLS: the client certificate's private key (PEM, unencrypted; keep it private). "
+                       "Without the --tls-* options a tls:// scheduler uses Dask's configuration "
+                       "(distributed.comm.tls.ca-file, .client.cert, .client.key)")
+    group.add_argument("--config", default=None, metavar="FILE.json",
+                       help="cluster configuration file: a JSON object with any of the keys scheduler, "
+                       "tls_ca_file, tls_cert, tls_key (paths relative to the file), cluster_timeout; "
+                       "options given here override it")
     group.add_argument("--seed", type=integer("--seed", 0), default=0, help="seed of the draws (default: 0)")
     group.add_argument("--resume", action="store_true", help="keep the finished samples in --out and "
                        "compute only the others")
@@ -91,8 +104,14 @@ def _resume_command(args: argparse.Namespace, out: str) -> str:
     for text in args.ranges or ():
         words += ["--range", text]
     if args.scheduler:
-        words += ["--scheduler", args.scheduler]
+        words += ["--scheduler", args.scheduler, *_tls_files(args).options()]
     return shlex.join(words + ["--resume"])
+
+
+def _tls_files(args: argparse.Namespace):
+    from ..campaigns.montecarlo.tls import TlsFiles
+
+    return TlsFiles(getattr(args, "tls_ca_file", None), getattr(args, "tls_cert", None), getattr(args, "tls_key", None))
 
 
 @contextlib.contextmanager
@@ -120,7 +139,10 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
 
     Exit codes: 0 every task finished; 1 a task failed, or the cluster failed the campaign (no
     worker, a bad worker, the scheduler lost: the finished tasks are kept and the message says how
-    to resume); 2 usage errors; 128 + signal number when stopped by SIGINT/SIGTERM (also resumable).
+    to resume); 2 usage errors, also a bad TLS file (unreadable, expired, a key not the
+    certificate's) and a scheduler that cannot be reached or refuses the client (a TLS handshake
+    refused by either side, a tcp:// client at a TLS scheduler); 128 + signal number when stopped
+    by SIGINT/SIGTERM (also resumable).
     """
     from ..campaigns.montecarlo import ClusterError, MonteCarloConfig, MonteCarloError, run_montecarlo
     from ..campaigns.montecarlo.config import DEFAULT_OUT, CampaignInterrupted, parse_range
@@ -145,7 +167,8 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
             print("orthoglide campaign: note: --workers is ignored with --scheduler", file=sys.stderr)
         with _signals_interrupt():
             result = run_montecarlo(config, out, scheduler=args.scheduler, workers=args.workers,
-                                    resume=args.resume, cluster_timeout=getattr(args, "cluster_timeout", 60.0))
+                                    resume=args.resume, cluster_timeout=getattr(args, "cluster_timeout", 60.0),
+                                    tls=_tls_files(args))
     except MonteCarloError as err:
         print(f"orthoglide campaign: error: {err}", file=sys.stderr)
         return 2
@@ -167,8 +190,10 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
 
 def _print_kept(out: str, args: argparse.Namespace) -> None:
     """After an aborted campaign: what is kept on disk and the command that resumes it."""
+    from ..campaigns.montecarlo.store import finished_keys
+
     folder = Path(out) / "samples"
-    kept = sum(1 for p in folder.glob("s*_*.csv")) if folder.is_dir() else 0
+    kept = len(finished_keys(folder))
     if not kept:
         return
     print(f"orthoglide campaign: {kept} finished task(s) kept in {folder}; resume with:\n  "

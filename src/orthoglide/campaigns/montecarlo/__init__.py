@@ -26,10 +26,12 @@ versions, a hash of the package sources) is compared with the client's, and a wo
 package or differs is named in the error. The FMU files travel as bytes in a worker plugin
 (:class:`~.worker.FmuBundle`), which the scheduler also hands to workers that join later; each
 worker process writes them to its local directory once and loads its own instances from there. The
-client keeps a bounded number of tasks in flight (a few per worker thread) and writes each finished
-task to ``DIR/samples/<key>.csv`` (or ``<key>.failed.json``) atomically as it arrives: memory does
-not grow with N, an interrupted campaign (SIGINT, SIGTERM, a lost scheduler) keeps what finished,
-and ``--resume`` skips it. A task never raises: a run that fails (an FMU error, a bad parameter)
+client keeps a bounded number of tasks in flight (a few per worker thread) and appends each finished
+task as a framed, checksummed record to one file per client session, ``DIR/samples/records-NNNN.log``,
+fsync'd as the results arrive (:mod:`.records`): memory does not grow with N, the number of files
+does not grow with the tasks, an interrupted campaign (SIGINT, SIGTERM, a lost scheduler, the client
+killed mid-write: a torn last record is detected and its task counts as not done) keeps what
+finished, and ``--resume`` skips it. A task never raises: a run that fails (an FMU error, a bad parameter)
 comes back as a failure with the sample's parameters; a task whose workers died (``KilledWorker``)
 is recorded the same way. Progress on stderr: samples done, runs per second, estimated time left.
 
@@ -43,7 +45,8 @@ Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings, their chec
 :mod:`.environment` (what a worker must share with the client), :mod:`.preflight` (the workers'
 check), :mod:`.worker` (a batch of tasks on a Dask worker), :mod:`.client` (the Dask client, its watchdog
 and clean-up), :mod:`.execution` (the batches in flight, :func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
-per-task files, their merge and ``--resume``), :mod:`.statistics` (percentiles, claim frequencies
+records, their merge and ``--resume``), :mod:`.records` (the record files), :mod:`.tls` (the TLS
+files' checks and the connection errors), :mod:`.statistics` (percentiles, claim frequencies
 and intervals), :mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The
 command line is :mod:`orthoglide.cli.campaign`.
 """

@@ -14,6 +14,7 @@ import time
 
 from .config import ClusterError, MonteCarloError, SchedulerLost, check_scheduler_address
 from .environment import ADVICE, WorkerEnvironmentError, installed_path
+from .tls import TlsFiles, connection_error, security
 
 __all__ = ["POLL_S", "open_client", "Watchdog", "batch_outcomes", "forget_plugin", "quiet_client_logs", "close_client"]
 
@@ -21,17 +22,16 @@ POLL_S = 1.0  # how often the client checks its scheduler and workers while wait
 _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
 
 
-def open_client(scheduler: str | None, workers: int | None, connect_timeout: float):
-    """(client, cluster or None)."""
+def open_client(scheduler: str | None, workers: int | None, connect_timeout: float, tls: TlsFiles | None = None):
+    """(client, cluster or None); ``tls``: the client's checked files for a ``tls://`` scheduler."""
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
         address = check_scheduler_address(scheduler)
         try:
-            client = Client(address, timeout=connect_timeout)
-        except (OSError, TimeoutError) as err:
-            raise MonteCarloError(f"--scheduler = {address!r}: cannot connect within {connect_timeout:g} s "
-                                  f"({type(err).__name__}: {err})") from None
+            client = Client(address, timeout=connect_timeout, security=security(tls) if tls else None)
+        except (OSError, TimeoutError, TypeError) as err:  # TypeError: Dask's, a tls:// address without TLS files
+            raise MonteCarloError(connection_error(address, err, connect_timeout, tls)) from None
         return client, None
     n = workers or os.cpu_count() or 1
     try:

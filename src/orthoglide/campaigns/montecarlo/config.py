@@ -182,8 +182,8 @@ def check_scheduler_address(address: str) -> str:
     """Return ``address`` if it reads ``tcp://host:port`` (or ``tls://``), else raise MonteCarloError."""
     match = _SCHEDULER.match(address.strip()) if isinstance(address, str) else None
     if match is None or not 1 <= int(match["port"]) <= 65535:
-        raise MonteCarloError(f"--scheduler = {address!r} must read tcp://HOST:PORT (port 1..65535), "
-                              "e.g. tcp://127.0.0.1:8786")
+        raise MonteCarloError(f"--scheduler = {address!r} must read tcp://HOST:PORT or tls://HOST:PORT (port "
+                              "1..65535), e.g. tcp://127.0.0.1:8786")
     return address.strip()
 
 

@@ -6,8 +6,9 @@ in :mod:`.client`.
 
 A worker that dies mid-task is Dask's business: the scheduler gives the task to another worker
 (up to ``distributed.scheduler.allowed-failures`` times, then the task fails with ``KilledWorker``
-and is recorded as a failure). A task computed twice writes the same file twice: it is recorded
-once."""
+and is recorded as a failure). The client alone writes the results (:mod:`.store`): a worker that
+dies mid-task has written nothing, and its task's result arrives once, from the worker that
+finished it."""
 
 from __future__ import annotations
 
@@ -26,8 +27,10 @@ from .draws import Sample
 from .environment import ADVICE, WorkerEnvironmentError, describe_environment
 from .preflight import check_workers
 from .progress import CampaignProgress
-from .store import finished_keys, prepare_out, record, task_key
+from .records import RecordWriter
+from .store import encode_outcome, finished_keys, prepare_out, task_key
 from .summary import write_tables
+from .tls import TlsFiles, resolve_tls
 from .worker import FmuBundle, run_tasks
 from .client import POLL_S, Watchdog, batch_outcomes, close_client, forget_plugin, open_client, quiet_client_logs
 
@@ -122,8 +125,8 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
 
     The tasks go to the workers in batches (:func:`_batch_size`); at most ``_IN_FLIGHT_PER_THREAD``
     batches per worker thread (at least ``_MIN_IN_FLIGHT``) are submitted at a time: the client holds
-    only those, the results go to ``samples_dir`` as they arrive. Returns the number of simulations
-    started."""
+    only those, the results go to ``samples_dir`` as they arrive (the records of the batches finished
+    together in one write and fsync). Returns the number of simulations started."""
     from distributed import wait
 
     expected = describe_environment()
@@ -138,6 +141,7 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
     batch_size = _batch_size(to_run, watchdog.check())
     in_flight: dict = {}
     exhausted, runs, order, last_sample = False, 0, 0, None
+    writer = RecordWriter(samples_dir)
     try:
         while True:
             limit = max(_MIN_IN_FLIGHT, _IN_FLIGHT_PER_THREAD * watchdog.check())
@@ -170,15 +174,9 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
             except CancelledError:  # the client cancels its futures when it loses the scheduler
                 watchdog.check()
                 raise SchedulerLost("the scheduler cancelled the campaign's tasks (did it restart?)") from None
-            for future in done:
-                batch = in_flight.pop(future)
-                for task, outcome in zip(batch, batch_outcomes(future, watchdog, len(batch))):
-                    if outcome.get("stage") == "environment":
-                        raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
-                    record(samples_dir, task, outcome)
-                    runs += int(outcome.get("runs", 0))
-                    progress.task_done(task["sample"], int(outcome.get("runs", 0)), _RUNS_PER_TASK)
+            runs += _record(done, in_flight, watchdog, writer, progress)
     finally:
+        writer.close()
         if client.status == "running":
             if in_flight:
                 client.cancel(list(in_flight))
@@ -186,9 +184,29 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
         progress.close()
 
 
+def _record(done, in_flight: dict, watchdog: Watchdog, writer: RecordWriter, progress: CampaignProgress) -> int:
+    """Write the outcomes of the finished batches ``done`` (taken out of ``in_flight``) in one
+    append, then count them; returns their runs. A worker of another build stops the campaign
+    (its batch is not recorded)."""
+    lines, finished = [], []
+    for future in done:
+        batch = in_flight.pop(future)
+        for task, outcome in zip(batch, batch_outcomes(future, watchdog, len(batch))):
+            if outcome.get("stage") == "environment":
+                writer.append(lines)
+                raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
+            lines.append(encode_outcome(task, outcome))
+            finished.append((task["sample"], int(outcome.get("runs", 0))))
+    writer.append(lines)
+    for sample, runs in finished:
+        progress.task_done(sample, runs, _RUNS_PER_TASK)
+    return sum(runs for _, runs in finished)
+
+
 def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, scheduler: str | None = None,
                    workers: int | None = None, resume: bool = False, progress: bool = True, client=None,
-                   connect_timeout: float = 10.0, cluster_timeout: float = 60.0) -> MonteCarloOutcome:
+                   connect_timeout: float = 10.0, cluster_timeout: float = 60.0,
+                   tls: TlsFiles | None = None) -> MonteCarloOutcome:
     """Run the campaign ``config`` into ``out`` and write its tables, figure and SUMMARY.md.
 
     Parameters
@@ -198,12 +216,13 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
     out : path
         Output folder (created).
     scheduler : str, optional
-        Address ``tcp://host:port`` of an existing Dask scheduler; default: a LocalCluster.
+        Address ``tcp://host:port`` (or ``tls://host:port``) of an existing Dask scheduler; default:
+        a LocalCluster.
     workers : int, optional
         Worker processes of the LocalCluster (default: the machine's cores); ignored with
         ``scheduler`` or ``client``.
     resume : bool
-        Keep the tasks already finished in ``out/samples/`` (the settings must match) and compute
+        Keep the tasks already recorded in ``out/samples/`` (the settings must match) and compute
         only the others; without it, previous samples in ``out`` are discarded.
     progress : bool
         Show the progress (samples done, runs per second, time left) on stderr.
@@ -214,11 +233,15 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
     cluster_timeout : float
         Seconds to wait for a first worker, for the workers' environment check, and mid-campaign
         for a worker when none is left [s].
+    tls : TlsFiles, optional
+        The client's CA file, certificate and key for a ``tls://`` scheduler (default: those of
+        Dask's configuration, ``distributed.comm.tls.*``); checked before anything else runs.
 
     Raises
     ------
     MonteCarloError
-        For an invalid setting, an unwritable ``out`` or an unreachable scheduler.
+        For an invalid setting, an unwritable ``out``, a bad TLS file (unreadable, expired, a key
+        that is not the certificate's), an unreachable scheduler or one that refuses the client.
     WorkerEnvironmentError
         A worker lacks the package or runs another build of it (the message names the worker).
     SchedulerLost, ClusterError
@@ -230,6 +253,7 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
         raise MonteCarloError(f"--workers = {workers!r} must be an integer >= 1")
     if scheduler is not None:
         check_scheduler_address(scheduler)
+    tls = resolve_tls(scheduler, tls) if client is None else None
     out = Path(out)
     samples_dir = prepare_out(config, out, resume)
     tasks, skipped, to_run, complete = _plan(config, samples_dir, resume)
@@ -239,7 +263,7 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
             own = client is None
             cluster = None
             if own:
-                client, cluster = open_client(scheduler, workers, connect_timeout)
+                client, cluster = open_client(scheduler, workers, connect_timeout, tls)
             try:
                 n_workers = check_workers(client, describe_environment(), cluster_timeout)
                 shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)

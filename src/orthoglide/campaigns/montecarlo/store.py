@@ -1,14 +1,14 @@
 """The files of a Monte Carlo campaign as it runs, and the resume bookkeeping: ``campaign.json``
-(the settings ``--resume`` checks), one file per finished task in ``samples/`` (``<key>.csv`` or
-``<key>.failed.json``, written atomically as each task arrives) and their merge into ``samples.csv``
-and ``failures.csv``, streamed file by file in (sample, controller) order: nothing holds all runs.
-A task has one file name, so a task computed twice (its worker died after it finished) is recorded
-once."""
+(the settings ``--resume`` checks), the finished tasks as framed records appended to one file per
+client session in ``samples/`` (:mod:`.records`: a batch of records per write, fsync'd as it
+arrives), and their merge into ``samples.csv`` and ``failures.csv`` in (sample, controller) order,
+record by record: the merge holds each task's position in the files, not its row. The file count
+does not grow with the tasks. A task recorded twice (a failed task run again by ``--resume``) is
+merged once: its first ``ok`` record, else its last failure."""
 
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import os
@@ -17,14 +17,11 @@ from typing import Mapping
 
 
 from .config import METRICS, MonteCarloConfig, MonteCarloError
+from .records import RECORD_FILES, encode, read_payload, scan, task_key
 
-__all__ = ["task_key", "prepare_out", "record", "finished_keys", "merge", "sample_columns", "FAILURE_COLUMNS"]
+__all__ = ["task_key", "prepare_out", "encode_outcome", "finished_keys", "merge", "sample_columns", "FAILURE_COLUMNS"]
 
 FAILURE_COLUMNS = ("sample", "controller", "stage", "error")
-
-
-def task_key(index: int, controller: str) -> str:
-    return f"s{index:06d}_{controller}"
 
 
 def _writable(out: Path) -> None:
@@ -53,8 +50,10 @@ def prepare_out(config: MonteCarloConfig, out: Path, resume: bool) -> Path:
             raise MonteCarloError(f"--resume: {out} holds a campaign with other settings ({detail}); "
                                   "use another --out or drop --resume")
     elif not resume and samples_dir.exists():
-        for old in list(samples_dir.glob("s*_*.csv")) + list(samples_dir.glob("s*_*.failed.json")):
-            old.unlink()
+        # the record files, and the per-task files of the store's earlier format
+        for pattern in (RECORD_FILES, "s*_*.csv", "s*_*.failed.json"):
+            for old in samples_dir.glob(pattern):
+                old.unlink()
     samples_dir.mkdir(exist_ok=True)
     atomic_write_text(settings, json.dumps(identity, indent=2, sort_keys=True) + "\n")
     return samples_dir
@@ -72,32 +71,20 @@ def _cell(value) -> str:
     return str(value)
 
 
-def record(samples_dir: Path, task: Mapping, outcome: Mapping) -> None:
-    """Write one finished task atomically: ``<key>.csv`` (one row) or ``<key>.failed.json``."""
-    from orchestration.results import atomic_write_text
-
-    key = task_key(task["sample"], task["controller"])
-    failed = samples_dir / f"{key}.failed.json"
+def encode_outcome(task: Mapping, outcome: Mapping) -> bytes:
+    """The record of one finished task: its ``samples.csv`` cells (floats with 17 significant
+    digits) or its failure (with the sample's parameters), for :class:`~.records.RecordWriter`."""
     if outcome.get("ok"):
-        row = {**_labels(task), **outcome["row"]}
-        text = io.StringIO()
-        writer = csv.writer(text, lineterminator="\n")
-        writer.writerow(row)
-        writer.writerow(_cell(v) for v in row.values())
-        atomic_write_text(samples_dir / f"{key}.csv", text.getvalue())
-        failed.unlink(missing_ok=True)
-    else:
-        record = {**_labels(task), "stage": outcome.get("stage", "worker"), "error": outcome.get("error", ""),
-                  "traceback": outcome.get("traceback", "")}
-        atomic_write_text(failed, json.dumps(record, indent=2, sort_keys=True) + "\n")
+        row = {key: _cell(value) for key, value in {**_labels(task), **outcome["row"]}.items()}
+        return encode(task["sample"], task["controller"], True, row)
+    failure = {**_labels(task), "stage": outcome.get("stage", "worker"), "error": outcome.get("error", ""),
+               "traceback": outcome.get("traceback", "")}
+    return encode(task["sample"], task["controller"], False, failure)
 
 
 def finished_keys(samples_dir: Path) -> set[str]:
-    """The keys of the tasks finished without failure in ``samples_dir``."""
-    if not samples_dir.is_dir():
-        return set()
-    return {entry.name[:-4] for entry in os.scandir(samples_dir)
-            if entry.name.endswith(".csv") and not entry.name.startswith(".")}
+    """The keys of the tasks finished without failure in ``samples_dir`` (intact records only)."""
+    return set(scan(samples_dir).done)
 
 
 def sample_columns(config: MonteCarloConfig) -> list[str]:
@@ -110,12 +97,14 @@ def _tmp(path: Path):
 
 
 def merge(config: MonteCarloConfig, samples_dir: Path, out: Path) -> tuple[Path, Path, int, int]:
-    """Write ``out/samples.csv`` and ``out/failures.csv`` from the task files of this N and these
-    controllers, one file at a time; return their paths and their numbers of rows."""
+    """Write ``out/samples.csv`` and ``out/failures.csv`` from the records of this N and these
+    controllers, one record at a time; return their paths and their numbers of rows."""
     columns = sample_columns(config)
     fail_columns = [*FAILURE_COLUMNS, *config.ranges, "noise_seed"]
     paths = out / "samples.csv", out / "failures.csv"
     tmps = [_tmp(p) for p in paths]
+    found = scan(samples_dir)
+    reader = read_payload(found.files)
     n_rows = n_failed = 0
     try:
         with open(tmps[0], "w", newline="") as rows, open(tmps[1], "w", newline="") as fails:
@@ -124,21 +113,21 @@ def merge(config: MonteCarloConfig, samples_dir: Path, out: Path) -> tuple[Path,
             fail_writer.writerow(fail_columns)
             for i in range(config.samples):
                 for c in config.controllers:
-                    key = task_key(i, c)
-                    done, failed = samples_dir / f"{key}.csv", samples_dir / f"{key}.failed.json"
-                    if done.exists():
-                        with open(done, newline="") as handle:
-                            header, values = list(csv.reader(handle))[:2]
-                        entry = dict(zip(header, values))
+                    where = found.position(task_key(i, c))
+                    if where is None:
+                        continue
+                    ok, position = where
+                    entry = reader.payload(position)
+                    if ok:
                         row_writer.writerow([entry.get(k, "") for k in columns])
                         n_rows += 1
-                    elif failed.exists():
-                        entry = json.loads(failed.read_text())
+                    else:
                         fail_writer.writerow(["" if entry.get(k) is None else entry.get(k) for k in fail_columns])
                         n_failed += 1
         for tmp, path in zip(tmps, paths):
             os.replace(tmp, path)
     finally:
+        reader.close()
         for tmp in tmps:
             tmp.unlink(missing_ok=True)
     return paths[0], paths[1], n_rows, n_failed

@@ -94,8 +94,8 @@ def _write_summary_md(out: Path, config: MonteCarloConfig, samples: pd.DataFrame
         lines += [""]
     lines += ["Files: `samples.csv` (one row per sample x controller), `summary.csv`, `claims.csv` (each claim's "
               "frequency and 95 % interval), `claims_per_sample.csv` (each claim per sample), `failures.csv`, "
-              "`boxplots.png`, `campaign.json` (settings), `samples/` (one file per finished task; `--resume` "
-              "skips them).", ""]
+              "`boxplots.png`, `campaign.json` (settings), `samples/` (the finished tasks' records, one file per "
+              "run of the client; `--resume` skips them).", ""]
     path = out / "SUMMARY.md"
     atomic_write_text(path, "\n".join(lines))
     return path
