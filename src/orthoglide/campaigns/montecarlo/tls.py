@@ -213,8 +213,10 @@ def connection_error(address: str, err: BaseException, timeout: float, files: Tl
     if refusal is None and scheme == "tls" and files is not None:
         refusal = _handshake_refusal(host, port, files, probe_s)
     if refusal is not None and refusal[0] == "scheduler":
-        return (f"--scheduler = {address!r}: the TLS handshake failed: the scheduler's certificate is not signed "
-                f"by the CA of --tls-ca-file = {files.ca_file!r} ({refusal[1]}); use the cluster's CA")
+        problem = ("has expired" if "expired" in refusal[1] else
+                   f"is not signed by the CA of --tls-ca-file = {files.ca_file!r}")
+        return (f"--scheduler = {address!r}: the TLS handshake failed: the scheduler's certificate {problem} "
+                f"({refusal[1]}); use the cluster's CA and a valid scheduler certificate")
     if refusal is not None:
         return (f"--scheduler = {address!r}: the scheduler refused the client's certificate in the TLS handshake "
                 f"(alert {refusal[1]}): --tls-cert = {files.cert!r} must be signed by the CA the scheduler trusts")
