@@ -48,7 +48,7 @@ def _disk(folder: Path) -> tuple[int, int]:
 
 def measure(samples: int, workers: int = 2, controllers: tuple[str, ...] = ("ctc", "gpc", "rgpc")) -> dict:
     """One campaign of ``samples`` plants and ``controllers`` on a fresh LocalCluster of ``workers``."""
-    with tempfile.TemporaryDirectory(dir=HERE) as tmp:
+    with tempfile.TemporaryDirectory(prefix="orthoglide-mc-scale-") as tmp:
         out = Path(tmp) / "mc"
         command = [sys.executable, "-c", CLIENT, "campaign", "montecarlo", "--samples", str(samples),
                    "--workers", str(workers), "--controllers", *controllers, "--fmus", str(ROOT / "fmus"), "--out", str(out)]
