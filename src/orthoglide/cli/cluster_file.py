@@ -5,7 +5,6 @@ line override the file. Every key and value is checked, naming the file, the key
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -24,19 +23,10 @@ def load_cluster_file(path: str | Path) -> dict:
         Unreadable file, malformed JSON, unknown key or a value of the wrong type.
     """
     from ..campaigns.montecarlo.config import MonteCarloError
+    from .scenario_file import read_json_object
 
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as err:
-        raise MonteCarloError(f"--config = {str(path)!r}: cannot read it ({err.strerror or err})") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
-        raise MonteCarloError(f"--config = {str(path)!r} is not valid JSON: {err}") from None
-    if not isinstance(data, dict):
-        raise MonteCarloError(f"--config = {str(path)!r} must hold a JSON object, found {type(data).__name__}")
-    unknown = sorted(set(data) - set(CLUSTER_KEYS))
-    if unknown:
-        raise MonteCarloError(f"--config = {str(path)!r}: unknown key(s) {unknown}; allowed: {', '.join(CLUSTER_KEYS)}")
+    data = read_json_object(path, f"--config = {str(path)!r}", CLUSTER_KEYS, MonteCarloError)
     defaults: dict = {}
     for key in ("scheduler", *_PATHS):
         if key in data:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..simulation.scenarios import ScenarioError, TRAJECTORIES
 
-__all__ = ["load_scenario_file", "SCENARIO_KEYS"]
+__all__ = ["load_scenario_file", "read_json_object", "SCENARIO_KEYS"]
 
 _NUMBERS = ("max_acceleration", "size", "noise_variance", "load_mass", "load_time", "stop_time")
 SCENARIO_KEYS = ("controller", "trajectory", "exchange", "seed", "uncertainty", "params") + _NUMBERS
@@ -24,6 +24,23 @@ def _number(key: str, value) -> float:
     return float(value)
 
 
+def read_json_object(path: Path, label: str, allowed: tuple[str, ...], error: type[ValueError]) -> dict:
+    """The JSON object in ``path`` whose keys are all in ``allowed``; else ``error`` with a message
+    starting with ``label`` (the file as the user named it)."""
+    try:
+        data = json.loads(path.read_text())
+    except OSError as err:
+        raise error(f"{label}: {err.strerror}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise error(f"{label} is not valid JSON: {err}") from None
+    if not isinstance(data, dict):
+        raise error(f"{label} must hold a JSON object, found {type(data).__name__}")
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise error(f"{label}: unknown key(s) {unknown}; allowed: {', '.join(allowed)}")
+    return data
+
+
 def load_scenario_file(path: str | Path) -> dict:
     """Read and check a scenario file; returns argparse defaults of ``orthoglide run``.
 
@@ -33,17 +50,7 @@ def load_scenario_file(path: str | Path) -> dict:
         Unreadable file, malformed JSON, unknown key or a value of the wrong type.
     """
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as err:
-        raise ScenarioError(f"scenario file {path}: {err.strerror}") from None
-    except json.JSONDecodeError as err:
-        raise ScenarioError(f"scenario file {path} is not valid JSON: {err}") from None
-    if not isinstance(data, dict):
-        raise ScenarioError(f"scenario file {path} must hold a JSON object, found {type(data).__name__}")
-    unknown = sorted(set(data) - set(SCENARIO_KEYS))
-    if unknown:
-        raise ScenarioError(f"scenario file {path}: unknown key(s) {unknown}; allowed: {', '.join(SCENARIO_KEYS)}")
+    data = read_json_object(path, f"scenario file {path}", SCENARIO_KEYS, ScenarioError)
     defaults: dict = {}
     for key in _NUMBERS:
         if key in data and not (key == "stop_time" and data[key] is None):
