@@ -53,13 +53,21 @@ class DaskProcesses:
                            "--no-dashboard", "--dashboard-address", LOOPBACK_HTTP, "--scheduler-file", str(info),
                            *protocol], name)
         deadline = time.monotonic() + START_TIMEOUT_S
-        while not info.exists():
+        while (address := self._written_address(info)) is None:
             if proc.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError(f"dask scheduler did not start:\n{self.log(name)}")
             time.sleep(0.05)
-        address = json.loads(info.read_text())["address"]
         assert address.startswith(("tls" if tls else "tcp") + "://127.0.0.1:"), address
         return address, proc
+
+    @staticmethod
+    def _written_address(info: Path) -> str | None:
+        """The address in the scheduler file once it is whole (Dask writes it in place: a loaded
+        machine can show it empty or cut)."""
+        try:
+            return json.loads(info.read_text())["address"]
+        except (OSError, ValueError, KeyError):
+            return None
 
     def worker(self, address: str, name: str, python: str | None = None,
                env: dict | None = None, tls: list[str] | None = None) -> subprocess.Popen:
