@@ -203,7 +203,7 @@ void og_inverse_jacobian_from_radii(const double p[3], const double rho[3], doub
     K[2][2] = 1.0;
 }
 
-void og_matvec3(const double K[3][3], const double v[3], double out[3])
+void og_matvec3(double K[3][3], const double v[3], double out[3])
 {
     const double a = v[0], b = v[1], c = v[2];
     out[0] = K[0][0] * a + K[0][1] * b + K[0][2] * c;
@@ -211,7 +211,7 @@ void og_matvec3(const double K[3][3], const double v[3], double out[3])
     out[2] = K[2][0] * a + K[2][1] * b + K[2][2] * c;
 }
 
-void og_tmatvec3(const double K[3][3], const double v[3], double out[3])
+void og_tmatvec3(double K[3][3], const double v[3], double out[3])
 {
     const double a = v[0], b = v[1], c = v[2];
     out[0] = K[0][0] * a + K[1][0] * b + K[2][0] * c;
@@ -219,7 +219,7 @@ void og_tmatvec3(const double K[3][3], const double v[3], double out[3])
     out[2] = K[0][2] * a + K[1][2] * b + K[2][2] * c;
 }
 
-void og_inv3(const double K[3][3], double out[3][3])
+void og_inv3(double K[3][3], double out[3][3])
 {
     const double a = K[0][0], b = K[0][1], c = K[0][2];
     const double d = K[1][0], e = K[1][1], f = K[1][2];

@@ -69,10 +69,12 @@ int og_check_joints(const OgRobot *r, const double q[3], const char *name, char 
 /* ---- kinematics (kinematics.py, eq. 17-19) ---- */
 /* K = J^-1 (rows): K_ii = 1, K_ij = -p_j / rho_i. */
 void og_inverse_jacobian_from_radii(const double p[3], const double rho[3], double K[3][3]);
-void og_matvec3(const double K[3][3], const double v[3], double out[3]);
-void og_tmatvec3(const double K[3][3], const double v[3], double out[3]);
+/* The matrices are read only, but not declared const: C99 does not convert double (*)[3] to
+ * const double (*)[3] implicitly, and -Wpedantic rejects every caller's plain matrix. */
+void og_matvec3(double K[3][3], const double v[3], double out[3]);
+void og_tmatvec3(double K[3][3], const double v[3], double out[3]);
 /* Inverse by cofactors (1/det is inf for a singular matrix, as Python would raise). */
-void og_inv3(const double K[3][3], double out[3][3]);
+void og_inv3(double K[3][3], double out[3][3]);
 /* c of q'' = K p'' + c (eq. 19). */
 void og_second_order_term(const double rho[3], const double pd[3], const double qd[3], double c[3]);
 

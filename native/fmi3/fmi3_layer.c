@@ -28,7 +28,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The standard header declares the preemption callbacks with () (no prototype), which clang's
+ * -Wpedantic rejects; it is not ours to change, so only its include is exempt. */
+#if defined(__clang__)
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wstrict-prototypes"
+#endif
 #include "fmi3Functions.h"
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
 #include "fmi_instance.h"
 
 /* the independent variable `time` [s], after the model's own variables */

@@ -5,8 +5,9 @@ For each entry of :data:`native_fmus.models.NATIVE_MODELS`:
 1. read the twin's ``modelDescription.xml`` and recorded source hash (:mod:`native_fmus.interface`);
 2. stage ``sources/``: the shared FMI 2 layer, the common C, the model's folder, the generated
    ``variables.h``, FMPy's FMI 2 headers and a README with the compiler line;
-3. compile ``binaries/linux64/<id>.so`` with the system compiler and, when mingw-w64 is installed,
-   ``binaries/win64/<id>.dll``;
+3. compile the binary of every target of the variant (:mod:`native_fmus.platforms`: linux64
+   with zig for glibc >= 2.17 and, when mingw-w64 is installed, win64); a failed compile fails the
+   build;
 4. write the modelDescription (the twin's, with its own GUID and ``<SourceFiles>``) and
    ``resources/orthoglide_build.json`` (the twin's source hash, plus the hash of the C sources);
 5. zip, and require ``fmpy.validation.validate_fmu`` to report nothing.
@@ -25,9 +26,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-from .compiler import MINGW, compile_linux64, compile_win64, compiler_line
+from .compiler import CompileError, compiler_line
 from .interface import new_token, native_model_description, read_interface, variables_header
 from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
+from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target
 
 __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_source_hash", "stage_sources",
            "BUILD_INFO_FILE", "FMI2_HEADERS", "FmiVariant", "FMI2"]
@@ -76,16 +78,17 @@ def _model_files(model: NativeModel, shared: tuple[str, ...] = _SHARED_FOLDERS) 
 def _readme(model_identifier: str, c_files: list[str]) -> str:
     return f"""C99 sources of the native FMU {model_identifier} (orthoglide-fmi).
 
-Rebuild the linux64 binary from this folder (no other file is needed):
+Rebuild the linux64 binary from this folder with your own C compiler (no other file is needed;
+it then needs the glibc of your machine):
 
     {compiler_line(model_identifier)}
     mkdir -p ../binaries/linux64 && mv {model_identifier}.so ../binaries/linux64/
 
-win64 (mingw-w64 cross compiler, or natively with MinGW):
+{binaries_section(FMI2_TARGETS, model_identifier)}
+FMI 2.0 names no folder for aarch64: on such a machine take the FMI 3.0 build of this FMU
+(binaries/aarch64-linux), or rebuild linux64 from this folder with the line above.
 
-    x86_64-w64-mingw32-gcc -std=c99 -O2 -ffp-contract=off -shared -static-libgcc -I. -o {model_identifier}.dll *.c
-
-or with FMPy from the unzipped FMU: fmpy.build.build_platform_binary(<unzipped folder>)
+Or with FMPy from the unzipped FMU: fmpy.build.build_platform_binary(<unzipped folder>)
 (CMake; it compiles the <SourceFiles> of modelDescription.xml).
 
 Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
@@ -106,7 +109,7 @@ class FmiVariant:
     folder: str  # default output folder in the pythonfmu FMU folder
     shared_folders: tuple[str, ...]  # C folders of native/ besides the model's own
     headers: tuple[str, ...]  # FMPy's standard headers copied into sources/
-    platforms: tuple[str, str]  # binary folders: linux, windows
+    targets: tuple[Target, ...]  # binary folders and their compilers (native_fmus.platforms)
     readme: Callable[[str, list[str]], str]  # README.txt of sources/ (model identifier, C files)
     model_description: Callable[..., bytes]  # (interface, token, C files) -> modelDescription.xml
     extra_sources: Callable[[str, list[str], Path], None] | None = None  # more files in sources/
@@ -117,7 +120,7 @@ def _fmi2_description(interface, token: str, c_files: list[str]) -> bytes:
     return native_model_description(interface, token, c_files, generation_tool="orthoglide-fmi native_fmus (C99)")
 
 
-FMI2 = FmiVariant("FMI 2", "native", _SHARED_FOLDERS, FMI2_HEADERS, ("linux64", "win64"), _readme, _fmi2_description)
+FMI2 = FmiVariant("FMI 2", "native", _SHARED_FOLDERS, FMI2_HEADERS, FMI2_TARGETS, _readme, _fmi2_description)
 
 
 def stage_sources(model: NativeModel, interface, token: str, sources: Path, python_fmu: Path,
@@ -149,11 +152,7 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
     with tempfile.TemporaryDirectory(prefix=f"native_{identifier}_") as tmp:
         root = Path(tmp) / identifier
         c_files = stage_sources(model, interface, token, root / "sources", Path(python_fmu), variant)
-        linux, windows = variant.platforms
-        compile_linux64(root / "sources", root / "binaries" / linux / f"{identifier}.so")
-        if win64 and compile_win64(root / "sources", root / "binaries" / windows / f"{identifier}.dll") is None:
-            raise NativeBuildError(f"{MINGW} is missing: install gcc-mingw-w64-x86-64 "
-                                   "(scripts/install-system-deps.sh) or build with win64=False")
+        compile_binaries(variant.targets, root, identifier, win64)
         resources = root / "resources"
         resources.mkdir()
         (resources / BUILD_INFO_FILE).write_text(json.dumps(
@@ -166,6 +165,27 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
         fmu = dest / f"{identifier}.fmu"
         pack_validated(root, fmu, "" if variant is FMI2 else f" ({variant.name})")
     return fmu
+
+
+def compile_binaries(targets: tuple[Target, ...], root: Path, identifier: str, win64: bool) -> None:
+    """``root/binaries/<folder>/<identifier><suffix>`` for every target (Windows ones only when
+    ``win64``) from ``root/sources``, two compilers at a time (each is one process over all the C
+    files); NativeBuildError naming the target and the fix when any fails."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def build(target: Target) -> str | None:
+        try:
+            compile_target(target, root / "sources", root / "binaries" / target.folder / f"{identifier}{target.suffix}")
+        except CompileError as err:
+            hint = " or build with win64=False" if target.windows else ""
+            return f"{identifier} ({target.folder}): {err}{hint}"
+        return None
+
+    wanted = [t for t in targets if win64 or not t.windows]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        failures = [f for f in pool.map(build, wanted) if f is not None]
+    if failures:
+        raise NativeBuildError("\n".join(failures))
 
 
 def pack_validated(root: Path, fmu: Path, what: str = "") -> None:

@@ -7,8 +7,10 @@ are compiled together (flat folder, ``-I.``):
 
 ``-fvisibility=hidden`` exports only the ``fmi2*`` functions (FMI2_Export marks them visible);
 ``-ffp-contract=off`` forbids fused multiply-adds, so the binary computes the same doubles as the
-Python flavour. The build itself adds ``-Wall -Wextra -Werror``. The win64 DLL is cross-compiled
-with mingw-w64 (``x86_64-w64-mingw32-gcc``, Debian ``gcc-mingw-w64-x86-64``) from the same files.
+Python flavour. Every compile of the project adds :data:`WARNINGS` (``-Wall -Wextra -Wpedantic
+-Werror``). This line is the user's own rebuild with their system compiler (and
+:func:`compile_linux64` the tests' builds with it); the shipped binaries are compiled for every
+platform by :mod:`native_fmus.platforms` (zig for linux and darwin, mingw-w64 for Windows).
 """
 
 from __future__ import annotations
@@ -18,11 +20,11 @@ import subprocess
 from pathlib import Path
 from typing import Sequence
 
-__all__ = ["CompileError", "COMMON_FLAGS", "WARNINGS", "compile_linux64", "compile_win64", "MINGW",
+__all__ = ["CompileError", "COMMON_FLAGS", "WARNINGS", "compile_linux64", "MINGW",
            "compiler_line", "find_c_compiler"]
 
 COMMON_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off")
-WARNINGS = ("-Wall", "-Wextra", "-Werror")
+WARNINGS = ("-Wall", "-Wextra", "-Wpedantic", "-Werror")
 MINGW = "x86_64-w64-mingw32-gcc"
 
 
@@ -64,14 +66,4 @@ def compile_linux64(sources: Path, output: Path, extra_flags: Sequence[str] = ()
     output.parent.mkdir(parents=True, exist_ok=True)
     _run([cc, *COMMON_FLAGS, *WARNINGS, "-fPIC", "-shared", "-fvisibility=hidden", *extra_flags, "-I.",
           "-o", str(output.resolve()), *_c_files(sources), "-lm"], cwd=sources)
-    return output
-
-
-def compile_win64(sources: Path, output: Path) -> Path | None:
-    """Cross-compile the win64 DLL with mingw-w64; None when the cross compiler is missing."""
-    if shutil.which(MINGW) is None:
-        return None
-    output.parent.mkdir(parents=True, exist_ok=True)
-    _run([MINGW, *COMMON_FLAGS, *WARNINGS, "-shared", "-static-libgcc", "-I.", "-o", str(output.resolve()),
-          *_c_files(sources)], cwd=sources)
     return output

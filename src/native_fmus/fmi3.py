@@ -12,7 +12,9 @@ modelDescription by :func:`fmi3_model_description`:
 - ModelStructure: ``<Output>`` and ``<InitialUnknown>`` by value reference with the twin's
   dependencies (FMI 2 indices translated to value references);
 - ``sources/buildDescription.xml`` (FMI 3.0 §2.5) lists the C files, replacing FMI 2's
-  ``<SourceFiles>``; binaries in ``binaries/x86_64-linux`` and ``binaries/x86_64-windows``.
+  ``<SourceFiles>``; binaries in ``binaries/<platform>`` for every target of
+  :data:`native_fmus.platforms.FMI3_TARGETS` (x86_64-linux, aarch64-linux, x86_64-windows,
+  x86_64-darwin, aarch64-darwin).
 
 A failed build leaves the previous FMI 3 FMUs untouched; every FMU must pass
 ``fmpy.validation.validate_fmu`` before it replaces one.
@@ -25,16 +27,17 @@ from typing import Callable, Iterable
 from xml.etree import ElementTree as ET
 
 from .build import FmiVariant, NativeBuildError, build_native_fmu, build_native_fmus
-from .compiler import COMMON_FLAGS
+from .compiler import COMMON_FLAGS, compiler_line
 from .interface import Interface
 from .models import NativeModel
+from .platforms import FMI3_TARGETS, binaries_section
 
 __all__ = ["FMI3_HEADERS", "FMI3_FOLDER", "FMI3_PLATFORMS", "FMI3", "fmi3_model_description", "build_description",
            "build_native_fmi3_fmu", "build_native_fmi3_fmus", "TIME_VARIABLE"]
 
 FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
 FMI3_FOLDER = "native-fmi3"  # default output folder, beside fmus/native (the FMI 2 builds)
-FMI3_PLATFORMS = {"linux": "x86_64-linux", "windows": "x86_64-windows"}  # FMI 3.0 platform tuples
+FMI3_PLATFORMS = tuple(t.folder for t in FMI3_TARGETS)  # FMI 3.0 platform tuples of the binaries
 TIME_VARIABLE = "time"
 _SHARED_FOLDERS = ("include", "fmi3", "common")
 _TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
@@ -150,14 +153,16 @@ def build_description(model_identifier: str, c_files: list[str]) -> bytes:
 def _readme(model_identifier: str, c_files: list[str]) -> str:
     return f"""C99 sources of the native FMI 3.0 FMU {model_identifier} (orthoglide-fmi).
 
-Rebuild the x86_64-linux binary from this folder (no other file is needed):
+Rebuild the binary of your machine from this folder with your own C compiler (no other file is
+needed; it then needs the glibc of your machine; on aarch64 put it in binaries/aarch64-linux):
 
-    cc {' '.join(COMMON_FLAGS)} -fPIC -shared -fvisibility=hidden -I. -o {model_identifier}.so *.c -lm
+    {compiler_line(model_identifier)}
     mkdir -p ../binaries/x86_64-linux && mv {model_identifier}.so ../binaries/x86_64-linux/
 
-x86_64-windows (mingw-w64 cross compiler, or natively with MinGW):
-
-    x86_64-w64-mingw32-gcc {' '.join(COMMON_FLAGS)} -shared -static-libgcc -I. -o {model_identifier}.dll *.c
+{binaries_section(FMI3_TARGETS, model_identifier)}
+The darwin binaries were compiled and checked here (Mach-O architecture, exactly the fmi3*
+functions exported) but never run: no Mac was at hand. On a Mac, `cc` with the line above
+(output {model_identifier}.dylib, without -lm) rebuilds them.
 
 buildDescription.xml lists the same files for tools that build FMUs from source.
 Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
@@ -176,8 +181,7 @@ def _description(interface: Interface, token: str, c_files: list[str]) -> bytes:
     return fmi3_model_description(interface, token, generation_tool="orthoglide-fmi native_fmus (C99, FMI 3.0 layer)")
 
 
-FMI3 = FmiVariant("FMI 3", FMI3_FOLDER, _SHARED_FOLDERS, FMI3_HEADERS,
-                  (FMI3_PLATFORMS["linux"], FMI3_PLATFORMS["windows"]), _readme, _description,
+FMI3 = FmiVariant("FMI 3", FMI3_FOLDER, _SHARED_FOLDERS, FMI3_HEADERS, FMI3_TARGETS, _readme, _description,
                   extra_sources=_build_description_file, build_info=(("fmi_version", "3.0"),))
 
 

@@ -33,3 +33,41 @@ def test_python_flavour_builds_no_native_fmu(tmp_path):
     assert main(["build", "--out", str(tmp_path), "--flavour", "python", "--only", "OrthoglidePlant"]) == 0
     assert (tmp_path / "OrthoglidePlant.fmu").is_file()
     assert not (tmp_path / "native").exists()
+
+
+def test_without_zig_the_build_names_the_package_and_its_install_command(fmu_dir, tmp_path, capsys, monkeypatch):
+    import importlib.util
+
+    for fmu in fmu_dir.glob("*.fmu"):
+        shutil.copy(fmu, tmp_path / fmu.name)
+    shutil.copy(fmu_dir / "manifest.json", tmp_path / "manifest.json")
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "ziglang" else find_spec(name, *a))
+    assert main(["build", "--out", str(tmp_path), "--flavour", "native"]) == 1
+    err = capsys.readouterr().err
+    assert "PyPI package ziglang==0.17.1" in err and "-m pip install ziglang==0.17.1" in err, err
+    assert not (tmp_path / "native").exists() and not (tmp_path / "native-fmi3").exists()
+
+
+def test_a_failed_cross_build_fails_the_build_and_keeps_the_previous_fmus(fmu_dir, tmp_path):
+    """A platform whose compile fails is never left out quietly: the build fails naming it, and the
+    FMUs already in the folder stay as they were (no FMU without that platform folder appears)."""
+    import dataclasses
+
+    import pytest
+
+    from native_fmus import NativeBuildError
+    from native_fmus.fmi3 import FMI3
+    from native_fmus.build import build_native_fmus
+    from native_fmus.platforms import Target
+
+    broken = dataclasses.replace(FMI3, targets=(*FMI3.targets, Target("riscv64-linux", "zig", "no-such-cpu-linux-gnu",
+                                                                       ".so", "")))
+    out = tmp_path / "native-fmi3"
+    out.mkdir()
+    (out / "OrthoglidePlant.fmu").write_bytes(b"the previous build")
+    with pytest.raises(NativeBuildError, match=r"OrthoglidePlant \(riscv64-linux\): riscv64-linux: .* failed"):
+        build_native_fmus(fmu_dir, out, only=["OrthoglidePlant"], win64=False, progress=lambda line: None,
+                          variant=broken)
+    assert sorted(p.name for p in out.iterdir()) == ["OrthoglidePlant.fmu"]
+    assert (out / "OrthoglidePlant.fmu").read_bytes() == b"the previous build"

@@ -16,11 +16,13 @@ FLAVOURS = ("both", "python", "native")
 
 def _build_native(args: argparse.Namespace) -> int:
     from native_fmus import NATIVE_MODELS, NativeBuildError, build_native_fmus
-    from native_fmus.compiler import MINGW, find_c_compiler
+    from native_fmus.compiler import MINGW, CompileError
+    from native_fmus.platforms import zig_cc
 
-    if find_c_compiler() is None:
-        print("orthoglide build: no C compiler (cc, gcc or clang) for the native FMUs: run "
-              "scripts/install-system-deps.sh, or build with --flavour python", file=sys.stderr)
+    try:  # the compiler of the linux and darwin binaries, checked before anything is built
+        zig_cc()
+    except CompileError as err:
+        print(f"orthoglide build: {err}; or build with --flavour python", file=sys.stderr)
         return 1
     only = None
     if args.only:
@@ -30,7 +32,7 @@ def _build_native(args: argparse.Namespace) -> int:
     win64 = shutil.which(MINGW) is not None
     if not win64:
         print(f"orthoglide build: {MINGW} not found, native FMUs without their win64 DLL "
-              "(scripts/install-system-deps.sh installs mingw-w64)", file=sys.stderr)
+              "(apt-get install gcc-mingw-w64-x86-64, or scripts/install-system-deps.sh)", file=sys.stderr)
     try:
         manifest = build_native_fmus(args.out, Path(args.out) / "native", only=only, win64=win64,
                                      progress=lambda line: None)
