@@ -12,12 +12,16 @@
 #   python3-dev           the Python headers of that compile, only when the interpreter that builds
 #                         ($PYTHON, default python3) has none (a pyenv or python.org build has its own).
 #   valgrind              memcheck in the pythonfmu stress test (tests/fmus/test_stress_pythonfmu.py).
+#   qemu-user             qemu-aarch64 runs the aarch64-linux binaries of the FMI 3.0 FMUs in a small
+#   libc6-arm64-cross     aarch64 C host (tests/native/test_aarch64.py); the cross libc is that host's
+#                         glibc (qemu-aarch64 -L /usr/aarch64-linux-gnu).
 # Idempotent and fast when everything is present (one dpkg query, no network). Installs with apt-get
 # only when running as root on a Debian/Ubuntu system; otherwise prints what to install and exits 0,
 # so that `make test` still runs (the ecos tests then skip and say why).
 set -euo pipefail
 
-PACKAGES=(libtbb12 unzip gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64 g++ patch valgrind)
+PACKAGES=(libtbb12 unzip gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64 g++ patch valgrind qemu-user
+          libc6-arm64-cross)
 if ! "${PYTHON:-python3}" -c 'import os, sys, sysconfig
 sys.exit(not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null; then
     PACKAGES+=(python3-dev)
@@ -37,7 +41,8 @@ fi
 if ! command -v apt-get >/dev/null 2>&1; then
     echo "install-system-deps: missing ${missing[*]} and no apt-get here; install them (oneTBB runtime" \
          "libtbb.so.12 for the ecos host, a C compiler, mingw-w64 and wine64 for the native FMUs," \
-         "g++, patch and the Python headers for the pythonfmu loader, valgrind) with your package manager" >&2
+         "g++, patch and the Python headers for the pythonfmu loader, valgrind, qemu-user and an aarch64" \
+         "glibc for the aarch64 test host) with your package manager" >&2
     exit 0
 fi
 
