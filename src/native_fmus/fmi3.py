@@ -160,9 +160,10 @@ needed; it then needs the glibc of your machine; on aarch64 put it in binaries/a
     mkdir -p ../binaries/x86_64-linux && mv {model_identifier}.so ../binaries/x86_64-linux/
 
 {binaries_section(FMI3_TARGETS, model_identifier)}
-The darwin binaries were compiled and checked here (Mach-O architecture, exactly the fmi3*
-functions exported) but never run: no Mac was at hand. On a Mac, `cc` with the line above
-(output {model_identifier}.dylib, without -lm) rebuilds them.
+The darwin binaries were compiled and checked (Mach-O architecture, libSystem only, exactly the
+fmi3* functions exported besides the two image symbols zig's linker adds to every dylib) but
+never run: no Mac was at hand. On a Mac, the cc line above with -o {model_identifier}.dylib
+rebuilds them.
 
 buildDescription.xml lists the same files for tools that build FMUs from source.
 Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the

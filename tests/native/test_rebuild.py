@@ -1,6 +1,8 @@
 """A native FMU rebuilt from its sources/ alone (binaries removed) gives the same results: once with
-the compiler line documented in sources/README.txt, once with FMPy's own build utility (CMake over
-the modelDescription's <SourceFiles>)."""
+the user's cc line documented in sources/README.txt (this machine's gcc against the zig-built
+shipped binary: the same samples), once with FMPy's own build utility (CMake over the
+modelDescription's <SourceFiles>); and the zig lines documented there rebuild the shipped linux and
+darwin binaries byte for byte."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from pathlib import Path
 import pytest
 from fmpy.validation import validate_fmu
 
+from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_loop import run_plant
 from test_fmi_layer import unzip
 
@@ -71,3 +74,23 @@ def test_rebuilt_with_fmpy_build_platform_binary(native_fmu_dir, stripped, tmp_p
     # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same
     worst = max(abs(a - b) / max(abs(a), abs(b), 1e-300) for ra, rb in zip(original, again) for a, b in zip(ra, rb))
     assert worst <= 1e-12
+
+
+def test_every_documented_zig_line_rebuilds_the_shipped_binary_byte_for_byte(native_fmi3_fmu_dir, tmp_path):
+    """sources/README.txt gives the zig line of each shipped linux and darwin binary: run from
+    sources/ (``python3`` being this interpreter, which has the pinned ziglang), it writes the very
+    file the FMU ships."""
+    import sys
+
+    folder = unzip(native_fmi3_fmu_dir / "GpcController.fmu", tmp_path / "GpcController")
+    lines = (folder / "sources" / "README.txt").read_text().splitlines()
+    rebuilt = []
+    for place, line in zip(lines, lines[1:]):
+        if not line.strip().startswith("python3 -m ziglang cc "):
+            continue
+        shipped = folder / place.split()[0]
+        subprocess.run(line.strip().replace("python3", sys.executable, 1), shell=True, cwd=folder / "sources",
+                       check=True, capture_output=True)
+        assert (folder / "sources" / shipped.name).read_bytes() == shipped.read_bytes(), place
+        rebuilt.append(shipped.parent.name)
+    assert rebuilt == ["x86_64-linux", "aarch64-linux", "x86_64-darwin", "aarch64-darwin"]
