@@ -16,12 +16,15 @@ FMU_DIR = ROOT / "fmus"
 def _build_is_current() -> bool:
     from orthoglide.build import FMU_SOURCES, SRC_ROOT
     from fmu_support.build_info import BUNDLED_PACKAGES, source_hash
+    from native_fmus.ls_ref import references_hash
 
     manifest = FMU_DIR / "manifest.json"
     if not manifest.exists():
         return False
     data = json.loads(manifest.read_text())
     if data.get("source_hash") != source_hash([SRC_ROOT / n for n in BUNDLED_PACKAGES]):
+        return False
+    if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
         return False
     return all((FMU_DIR / f"{s.model_identifier}.fmu").exists() for s in FMU_SOURCES)
 

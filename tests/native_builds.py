@@ -9,10 +9,11 @@ from pathlib import Path
 
 def native_build_is_current(fmu_dir: Path, folder: str) -> bool:
     """Whether ``<fmu_dir>/<folder>`` (``native``, ``native-fmi3``) holds every model, built from the
-    current C sources and pythonfmu twins, with a win64 DLL exactly when mingw-w64 is installed (a
+    current C sources, pythonfmu twins and references/, with a win64 DLL exactly when mingw-w64 is installed (a
     build without the DLL is stale once mingw-w64 is there)."""
     from native_fmus import NATIVE_MODELS, native_source_hash
     from native_fmus.compiler import MINGW
+    from native_fmus.ls_ref import references_hash
 
     manifest = fmu_dir / folder / "manifest.json"
     python_manifest = fmu_dir / "manifest.json"
@@ -20,6 +21,8 @@ def native_build_is_current(fmu_dir: Path, folder: str) -> bool:
         return False
     data = json.loads(manifest.read_text())
     if data.get("native_source_hash") != native_source_hash():
+        return False
+    if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
         return False
     if data.get("source_hash") != json.loads(python_manifest.read_text()).get("source_hash"):
         return False

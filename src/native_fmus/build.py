@@ -10,7 +10,8 @@ For each entry of :data:`native_fmus.models.NATIVE_MODELS`:
    build;
 4. write the modelDescription (the twin's, with its own GUID and ``<SourceFiles>``) and
    ``resources/orthoglide_build.json`` (the twin's source hash, plus the hash of the C sources);
-5. zip, and require ``fmpy.validation.validate_fmu`` to report nothing.
+5. add the model's reference results (FMI-LS-REF, :mod:`native_fmus.ls_ref`) in ``extra/``;
+6. zip, and require ``fmpy.validation.validate_fmu`` to report nothing.
 
 A failed build leaves the previous native FMUs untouched (staged in a temporary folder).
 """
@@ -28,6 +29,7 @@ from typing import Callable, Iterable
 
 from .compiler import CompileError, compiler_line
 from .interface import new_token, native_model_description, read_interface, variables_header
+from .ls_ref import references_hash, write_ls_ref
 from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
 from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target
 
@@ -161,6 +163,7 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
         if model.resources is not None:
             model.resources(resources)
         (root / "modelDescription.xml").write_bytes(variant.model_description(interface, token, c_files))
+        write_ls_ref(root, identifier)  # FMI-LS-REF: references/<model>/ in extra/
         dest.mkdir(parents=True, exist_ok=True)
         fmu = dest / f"{identifier}.fmu"
         pack_validated(root, fmu, "" if variant is FMI2 else f" ({variant.name})")
@@ -222,7 +225,8 @@ def build_native_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str |
                                f"{[m.model_identifier for m in NATIVE_MODELS]}")
     wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
     native_hash = native_source_hash()
-    manifest = {**dict(variant.build_info), "native_source_hash": native_hash, "fmus": {}}
+    manifest = {**dict(variant.build_info), "native_source_hash": native_hash,
+                "references_hash": references_hash(), "fmus": {}}
     with tempfile.TemporaryDirectory(prefix="native_build_") as tmp:
         staging = Path(tmp)
         for model in wanted:

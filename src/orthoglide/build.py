@@ -3,7 +3,8 @@
 Each FMU bundles the same model packages (``orthoglide_model``, ``orthoglide_control``,
 ``fmu_support``) and a build-info file with their source hash, so that FMUs of different builds are
 refused when mixed in one process. On Linux its binary is pythonfmu's loader compiled from
-pythonfmu's sources with our fixes (:mod:`fmu_support.loader`). The build is staged in a temporary
+pythonfmu's sources with our fixes (:mod:`fmu_support.loader`); its ``extra/`` folder holds the
+model's reference results (FMI-LS-REF, :mod:`native_fmus.ls_ref`). The build is staged in a temporary
 folder and moved into place only when every FMU has passed ``fmpy.validation.validate_fmu``: a
 failed build leaves the previous FMUs untouched.
 """
@@ -25,6 +26,7 @@ from pythonfmu import FmuBuilder
 import fmu_support
 from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_hash
 from fmu_support.loader import PATCH, SDIST, LoaderError, install_loader, loader_library, supported
+from native_fmus.ls_ref import add_ls_ref, references_hash
 
 __all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "BuildError", "SRC_ROOT"]
 
@@ -102,7 +104,7 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
                          f"{[s.model_identifier for s in FMU_SOURCES]}")
     packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
     digest = source_hash(packages)
-    manifest = {"source_hash": digest, "versions": _versions(), "fmus": {}}
+    manifest = {"source_hash": digest, "references_hash": references_hash(), "versions": _versions(), "fmus": {}}
     try:  # pythonfmu's loader compiled from its sources with our fixes (fmu_support.loader, issue 14)
         loader = loader_library(progress) if supported()[0] else None
     except LoaderError as err:
@@ -124,6 +126,7 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
                                        canHandleVariableCommunicationStepSize=source.variable_step)
             if loader is not None:
                 install_loader(fmu, loader)
+            add_ls_ref(fmu, source.model_identifier)  # FMI-LS-REF: references/<model>/ in extra/
             problems = validate_fmu(str(fmu))
             if problems:
                 raise BuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))

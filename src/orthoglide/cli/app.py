@@ -3,12 +3,12 @@
 Sub-commands: ``build`` (the FMUs), ``design`` (the RST designs), ``run`` (one closed-loop
 scenario), ``simulate`` (a system description), ``compare`` (two result CSVs), ``campaign`` (the
 paper's experiments, Monte Carlo), ``export-ssp`` and ``host-run`` (third-party hosts), ``export-fmu``
-(the closed loop as one FMU).
+(the closed loop as one FMU), ``references`` (check or update the reference results).
 Usage errors exit with code 2 and a one-line message naming the bad value; a failed simulation
 exits with 1 after writing what it recorded.
 
 This module assembles the parser from one module per command group (:mod:`.build`,
-:mod:`.design`, :mod:`.simulate`, :mod:`.compare`, :mod:`.campaign`, :mod:`.hosts`) and maps
+:mod:`.design`, :mod:`.simulate`, :mod:`.compare`, :mod:`.campaign`, :mod:`.hosts`, :mod:`.references`) and maps
 errors to exit codes.
 """
 
@@ -23,6 +23,7 @@ from .compare import add_compare_parser
 from .design import add_design_parser
 from .export_fmu import add_export_fmu_parser
 from .hosts import add_export_ssp_parser, add_host_run_parser
+from .references import add_references_parser
 from .simulate import add_run_parser
 
 __all__ = ["main", "build_parser"]
@@ -41,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_export_ssp_parser(sub)
     add_host_run_parser(sub)
     add_export_fmu_parser(sub)
+    add_references_parser(sub)
 
     return parser
 
