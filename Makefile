@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 CLI    := $(VENV)/bin/orthoglide
 JOBS   ?= 2
 
-.PHONY: all venv fmus system-deps test reproduce clean
+.PHONY: all venv fmus system-deps test reproduce references clean
 
 all: fmus
 
@@ -29,6 +29,12 @@ system-deps:
 
 test: system-deps fmus
 	$(PY) -m pytest -n $(JOBS) -q
+
+# remake references/ from the pythonfmu FMUs (prints how each file moved: review it), then rebuild
+# the FMUs so that they carry the new ones (FMI-LS-REF); only after a deliberate model change
+references: fmus
+	$(CLI) references --update --fmus fmus
+	$(CLI) build --out fmus
 
 reproduce: fmus
 	$(CLI) campaign paper --out results/paper --jobs $(JOBS) --fmus fmus
