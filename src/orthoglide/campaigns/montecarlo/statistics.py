@@ -69,6 +69,12 @@ def summarize(samples: pd.DataFrame, controllers: Sequence[str]) -> pd.DataFrame
     return pd.DataFrame(rows, columns=["controller", "metric", "n", "median", "p05", "p95"])
 
 
+def _first_unless_less(a, b):
+    """Python's ``min(a, b)`` element by element: ``b`` where ``b < a``, else ``a`` (so a NaN is kept
+    or passed over exactly as ``min`` does; np.minimum would always return it)."""
+    return np.where(b < a, b, a)
+
+
 def _claim_checks():
     from ...analysis.report import ACCURACY_FACTOR, NOISE_FACTOR
 
@@ -79,13 +85,31 @@ def _claim_checks():
          lambda m: m["rgpc"]["rmse_m"] < m["ctc"]["rmse_m"]),
         ("rgpc_less_noise", f"RGPC has far less noise on the forces ({NOISE_FACTOR:g}x below CTC and GPC)",
          ("ctc", "gpc", "rgpc"),
-         lambda m: m["rgpc"]["force_noise_rms_N"] * NOISE_FACTOR < min(m["ctc"]["force_noise_rms_N"],
-                                                                       m["gpc"]["force_noise_rms_N"])),
+         lambda m: m["rgpc"]["force_noise_rms_N"] * NOISE_FACTOR < _first_unless_less(m["ctc"]["force_noise_rms_N"],
+                                                                                     m["gpc"]["force_noise_rms_N"])),
         ("rgpc_keeps_accuracy", f"RGPC keeps the tracking accuracy of GPC (RMSE within {ACCURACY_FACTOR:g}x)",
          ("gpc", "rgpc"), lambda m: m["rgpc"]["rmse_m"] <= ACCURACY_FACTOR * m["gpc"]["rmse_m"]),
         ("rgpc_slower_load", "RGPC rejects the 1 kg load step more slowly than GPC (longer settling)",
          ("gpc", "rgpc"), lambda m: m["rgpc"]["load_settling_time_s"] > m["gpc"]["load_settling_time_s"]),
     )
+
+
+def _sample_index(samples: pd.DataFrame) -> pd.Index:
+    return pd.Index(np.sort(samples["sample"].unique()).astype(int) if len(samples) else np.array([], dtype=int))
+
+
+def _claim_column(samples: pd.DataFrame, needs: Sequence[str], check) -> list:
+    """One claim over every sample, evaluated on whole columns (one row per sample and controller
+    named in ``needs``): True or False where each of them finished on the sample, else None."""
+    index = _sample_index(samples)
+    by_controller = {c: samples[samples["controller"] == c].drop_duplicates("sample", keep="last")
+                     .set_index("sample").reindex(index) for c in needs}
+    checked = np.ones(len(index), dtype=bool)
+    for c in needs:
+        checked &= index.isin(samples.loc[samples["controller"] == c, "sample"])
+    # as per sample before: a claim on no sample is not evaluated (its metrics may not be there)
+    holds = np.asarray(check(by_controller), dtype=bool) if checked.any() else np.zeros(len(index), dtype=bool)
+    return [bool(h) if ok else None for h, ok in zip(holds, checked)]
 
 
 def sample_claims(samples: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -98,14 +122,8 @@ def sample_claims(samples: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     ``ci95_high`` of its 95 % Wilson interval).
     """
     checks = _claim_checks()
-    per_sample = []
-    for index, group in samples.groupby("sample", sort=True):
-        by_controller = {row["controller"]: row for _, row in group.iterrows()}
-        entry = {"sample": int(index)}
-        for key, _, needs, check in checks:
-            entry[key] = bool(check(by_controller)) if all(c in by_controller for c in needs) else None
-        per_sample.append(entry)
-    table = pd.DataFrame(per_sample, columns=["sample", *(c[0] for c in checks)])
+    table = pd.DataFrame({key: _claim_column(samples, needs, check) for key, _, needs, check in checks},
+                         index=_sample_index(samples)).rename_axis("sample").reset_index()
     totals = []
     for key, text, _, _ in checks:
         column = table[key].dropna() if len(table) else pd.Series(dtype=object)
