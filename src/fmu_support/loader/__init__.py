@@ -1,4 +1,5 @@
-"""pythonfmu's native FMI loader compiled from pythonfmu's own sources with our fixes (issue 14).
+"""pythonfmu's native FMI loader compiled from pythonfmu's own sources with our fixes, and the shim
+that lets a host that is not a Python process load it.
 
 pythonfmu 0.7.0 packages every FMU with its prebuilt ``libpythonfmu-export.so``, whose exit path
 writes into freed memory: a process that exits with an FMU library still loaded can abort with
@@ -7,13 +8,21 @@ fixes and why. At build time :func:`loader_library` compiles the patched loader 
 :func:`install_loader` puts it in place of the stock Linux binary of an FMU that pythonfmu's
 ``FmuBuilder`` built (pythonfmu stays the packaging tool).
 
+The loader calls the CPython API without linking libpython (a host whose Python is linked
+statically would get a second interpreter), so only a Python process could load it. The FMU's
+``binaries/linux64/<id>.so`` is therefore our shim (``pythonfmu_shim.c``, built by :mod:`.shim`),
+which needs only the C runtime: at the first ``fmi2Instantiate`` it uses the Python already in the
+process, or loads the libpython the FMU was built against and starts it, then loads the loader,
+shipped beside it as ``libpythonfmu-export.so``. A C host, ecos or libcosim's C tools load the
+FMUs with no ``LD_PRELOAD``. The Windows binary (``binaries/win64``) stays pythonfmu's stock DLL.
+
 Where the sources come from: the pythonfmu 0.7.0 sdist carries no loader sources (only the compiled
 library), the 0.6.9 sdist does, and the two loaders differ in one call, which the patch brings to
 0.7.0's form. The sdist is fetched from PyPI with pip and checked against :data:`SDIST_SHA256`.
 
-The compile needs ``g++`` (C++17), ``patch`` and the Python headers of the interpreter that builds
-(Debian: ``python3-dev`` for the system Python); ``scripts/install-system-deps.sh`` installs them.
-The library links no libpython (the host provides the interpreter), like pythonfmu's own build.
+The compile needs ``g++`` (C++17), ``gcc``, ``patch`` and the Python headers of the interpreter that
+builds (Debian: ``python3-dev`` for the system Python); ``scripts/install-system-deps.sh`` installs
+them.
 """
 
 from __future__ import annotations
@@ -30,15 +39,18 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-__all__ = ["LoaderError", "SDIST", "SDIST_SHA256", "PATCH", "loader_library", "install_loader",
-           "loader_key", "supported"]
+from . import shim
+
+__all__ = ["LoaderError", "SDIST", "SDIST_SHA256", "PATCH", "SHIM", "loader_library", "install_loader",
+           "loader_key", "supported", "fmi_headers", "build_shim"]
 
 SDIST = "pythonfmu==0.6.9"
 SDIST_FILE = "pythonfmu-0.6.9.tar.gz"
 SDIST_SHA256 = "13eab981d3c86704ab19b35ebcee9347b2dcc378bbe8d0b43c9ae1fe35bc9fa7"
 SOURCES_IN_SDIST = "pythonfmu-0.6.9/pythonfmu/pythonfmu-export/src"
 PATCH = Path(__file__).with_name("pythonfmu-loader.patch")
-LIBRARY = "libpythonfmu-export.so"
+LIBRARY = shim.LOADER_FILE
+SHIM = "pythonfmu-shim.so"  # beside LIBRARY in the cache; in an FMU it is binaries/linux64/<id>.so
 UNITS = ("pythonfmu/fmi2.cpp", "pythonfmu/PySlaveInstance.cpp")
 # as pythonfmu's CMake build: C++17, the stable ABI, position-independent shared library
 FLAGS = ("-std=c++17", "-O2", "-fPIC", "-shared", "-pthread", "-DPy_LIMITED_API", "-DNDEBUG")
@@ -78,12 +90,14 @@ def _python_include() -> Path:
 
 
 def loader_key() -> str:
-    """Hash of what the compiled library depends on: sdist, patch, compiler, flags, Python ABI."""
+    """Hash of what the compiled libraries depend on: sdist, patch, shim source and what it records,
+    compilers, flags, Python ABI."""
     compiler = _compiler()
     version = subprocess.run([compiler, "--version"], capture_output=True, text=True).stdout
     digest = hashlib.sha256()
     for part in (SDIST_SHA256, PATCH.read_text(), version, " ".join(FLAGS), str(_python_include()),
-                 sysconfig.get_config_var("SOABI") or ""):
+                 sysconfig.get_config_var("SOABI") or "", shim.SOURCE.read_text(), shim.compiler_version(),
+                 " ".join(shim.FLAGS), repr(sorted(shim.shim_inputs().items()))):
         digest.update(part.encode())
         digest.update(b"\0")
     return digest.hexdigest()[:16]
@@ -129,9 +143,14 @@ def _patched_sources(sdist: Path, work: Path) -> Path:
     return sources
 
 
+def fmi_headers(sources: Path) -> Path:
+    """The FMI 2.0 headers of the loader's sources (the shim is compiled against them too)."""
+    return sources / "fmi"
+
+
 def loader_library(progress=print) -> Path:
     """The patched ``libpythonfmu-export.so``, compiled on first use and cached under
-    ``$XDG_CACHE_HOME/orthoglide-fmi/`` by :func:`loader_key`."""
+    ``$XDG_CACHE_HOME/orthoglide-fmi/`` by :func:`loader_key`, with the shim (:data:`SHIM`) beside it."""
     ok, reason = supported()
     if not ok:
         raise LoaderError(reason)
@@ -145,17 +164,30 @@ def loader_library(progress=print) -> Path:
         built = Path(tmp) / LIBRARY
         _run("compiling the loader", [_compiler(), *FLAGS, f"-I{sources}", f"-I{_python_include()}",
                                       *(str(sources / unit) for unit in UNITS), "-o", str(built)])
+        shim.compile_shim(Path(tmp) / SHIM, fmi_headers(sources), _python_include(), _run)
         target.parent.mkdir(parents=True, exist_ok=True)
-        staged = target.with_name(f".{LIBRARY}.{os.getpid()}")
-        shutil.copyfile(built, staged)
-        os.replace(staged, target)
+        for name in (SHIM, LIBRARY):  # the loader last: its presence means both are there
+            staged = target.with_name(f".{name}.{os.getpid()}")
+            shutil.copyfile(Path(tmp) / name, staged)
+            os.replace(staged, target.with_name(name))
     return target
 
 
+def build_shim(target: Path | str, **inputs) -> Path:
+    """Compile the shim alone into ``target``, recording ``inputs`` instead of this interpreter's
+    (:func:`.shim.shim_inputs`: ``executable``, ``libpython``, ``soname``), e.g. to try an FMU
+    against a Python that lacks numpy or a libpython that is not there."""
+    with tempfile.TemporaryDirectory(prefix="pythonfmu_shim_") as tmp:
+        sources = _patched_sources(_sdist(_cache_root()), Path(tmp))
+        return shim.compile_shim(Path(target), fmi_headers(sources), _python_include(), _run, **inputs)
+
+
 def install_loader(fmu: Path | str, library: Path | str) -> int:
-    """Replace the Linux loader binaries (``binaries/linux*/<id>.so``) of ``fmu`` by ``library``;
+    """Replace the Linux binaries (``binaries/linux*/<id>.so``) of ``fmu`` by the shim beside
+    ``library`` (:func:`loader_library`) and put ``library`` next to each as :data:`LIBRARY`;
     return how many were replaced. The other entries are copied unchanged."""
-    fmu, data = Path(fmu), Path(library).read_bytes()
+    fmu, library = Path(fmu), Path(library)
+    data, shim_data = library.read_bytes(), library.with_name(SHIM).read_bytes()
     staged = fmu.with_name(f".{fmu.name}.loader")
     replaced = 0
     with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as target:
@@ -163,7 +195,12 @@ def install_loader(fmu: Path | str, library: Path | str) -> int:
             parts = info.filename.split("/")
             if len(parts) == 3 and parts[0] == "binaries" and parts[1].startswith("linux") \
                     and parts[2].endswith(".so"):
-                target.writestr(info, data)
+                if parts[2] == LIBRARY:  # an FMU that has ours already: written again below
+                    continue
+                target.writestr(info, shim_data)
+                loader = zipfile.ZipInfo(f"binaries/{parts[1]}/{LIBRARY}", info.date_time)
+                loader.external_attr, loader.compress_type = info.external_attr, zipfile.ZIP_DEFLATED
+                target.writestr(loader, data)
                 replaced += 1
             else:
                 target.writestr(info, source.read(info))
