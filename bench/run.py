@@ -194,11 +194,11 @@ def host_start_up(host: str, flavour: str) -> float:
     import sys
 
     from orthoglide.interop.hosts import ecos, libcosim
-    from orthoglide.interop.hosts.common import clean_environment, native_environment
+    from orthoglide.interop.hosts.common import clean_environment, host_environment
 
     if host == "ecos":
         command, env = [str(ecos.binaries()[0]), "--version"], (clean_environment() if flavour == "native"
-                                                                 else native_environment())
+                                                                 else host_environment())
     elif flavour == "native":
         command, env = [str(libcosim.c_host())], clean_environment()
     else:

@@ -1,6 +1,6 @@
-"""Stress harness of the pythonfmu FMUs (issue 14): many short processes, each loading the five
-pythonfmu FMUs (trajectory, CTC, GPC, RGPC, plant) in one of the patterns that hosts use, with
-glibc's heap checks on; prints the crashes per pattern.
+"""Stress harness of the pythonfmu FMUs (the exit abort of pythonfmu's stock loader): many short
+processes, each loading the five pythonfmu FMUs (trajectory, CTC, GPC, RGPC, plant) in one of the
+patterns that hosts use, with glibc's heap checks on; prints the crashes per pattern.
 
 Patterns (:data:`PATTERNS`): one set, or two sets of the five FMUs extracted separately; instances
 freed (``fmi2Terminate`` + ``fmi2FreeInstance``) or the process exiting with them alive; after an FMU
@@ -107,7 +107,7 @@ PATTERNS: dict[str, Pattern] = {
     "fmpy-1set-free-matched": Pattern(sets=1, teardown="free", start="matched"),
     "fmpy-1set-exit-mismatch": Pattern(sets=1, teardown="exit"),
     "fmpy-2sets-free-mismatch": Pattern(sets=2, teardown="free"),
-    "fmpy-2sets-exit-mismatch": Pattern(sets=2, teardown="exit"),  # the reproducer of issue 14
+    "fmpy-2sets-exit-mismatch": Pattern(sets=2, teardown="exit"),  # the exit abort's first reproducer
     "fmpy-2sets-exit-mismatch-native": Pattern(sets=2, teardown="exit", native=True),
     "fmpy-2sets-exit-matched": Pattern(sets=2, teardown="exit", start="matched"),
     "fmpy-bad-parameter-exit": Pattern(sets=1, teardown="exit", event="bad-parameter"),

@@ -1,6 +1,6 @@
 """Work-arounds for pythonfmu 0.7.0's native loader (``PySlaveInstance.cpp``) that stay in the
 FMUs' Python code. The loader's memory errors are fixed in the loader itself: the build compiles it
-from pythonfmu's sources with ``fmu_support/loader/pythonfmu-loader.patch`` (issue 14).
+from pythonfmu's sources with ``fmu_support/loader/pythonfmu-loader.patch``.
 
 1. On every ``fmi2Instantiate`` its ``findClass`` re-executes the FMU script in the module's
    namespace and then calls ``Py_DECREF`` on that namespace, which it only borrowed

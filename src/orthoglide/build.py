@@ -26,6 +26,7 @@ from pythonfmu import FmuBuilder
 import fmu_support
 from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_hash
 from fmu_support.loader import PATCH, SDIST, LoaderError, install_loader, loader_library, supported
+from fmu_support.loader.shim import SOURCE as SHIM_SOURCE
 from native_fmus.ls_ref import add_ls_ref, references_hash
 
 __all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "BuildError", "SRC_ROOT"]
@@ -105,11 +106,12 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
     packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
     digest = source_hash(packages)
     manifest = {"source_hash": digest, "references_hash": references_hash(), "versions": _versions(), "fmus": {}}
-    try:  # pythonfmu's loader compiled from its sources with our fixes (fmu_support.loader, issue 14)
+    try:  # pythonfmu's loader compiled from its sources with our fixes, and its shim (fmu_support.loader)
         loader = loader_library(progress) if supported()[0] else None
     except LoaderError as err:
         raise BuildError(str(err)) from None
-    manifest["loader"] = f"{SDIST} sources + {PATCH.name}" if loader else f"stock: {supported()[1]}"
+    manifest["loader"] = (f"{SDIST} sources + {PATCH.name}, opened through {SHIM_SOURCE.name}" if loader
+                          else f"stock: {supported()[1]}")
     with tempfile.TemporaryDirectory(prefix="orthoglide_build_") as tmp:
         tmp = Path(tmp)
         staging, resources = tmp / "fmus", tmp / "resources"

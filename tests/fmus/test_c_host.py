@@ -113,6 +113,27 @@ def test_the_host_has_no_python_of_its_own(plan_host):
     assert "libpython" not in needed and "libc.so" in needed
 
 
+def _exports(library: Path) -> tuple[set[str], set[str]]:
+    """(defined fmi2 functions, undefined symbols) of a shared library's dynamic symbol table."""
+    table = subprocess.run(["nm", "-D", str(library)], capture_output=True, text=True, check=True).stdout
+    rows = [line.split() for line in table.splitlines()]
+    return ({r[-1] for r in rows if len(r) == 3 and r[1] == "T" and r[2].startswith("fmi2")},
+            {r[-1] for r in rows if len(r) == 2 and r[0] == "U"})
+
+
+def test_the_shim_exports_the_loaders_functions_and_needs_only_the_c_runtime(fmu_dir, tmp_path):
+    with zipfile.ZipFile(fmu_dir / "GpcController.fmu") as archive:
+        archive.extractall(tmp_path)
+    shim, shim_needs = _exports(tmp_path / "binaries" / "linux64" / "GpcController.so")
+    loader, loader_needs = _exports(tmp_path / "binaries" / "linux64" / LIBRARY)
+    assert shim == loader and len(shim) == 34
+    assert any(name.startswith("Py") for name in loader_needs)  # what a non-Python host cannot resolve
+    assert not any(name.startswith(("Py", "_Py")) for name in shim_needs), shim_needs
+    dynamic = subprocess.run(["readelf", "-d", str(tmp_path / "binaries" / "linux64" / "GpcController.so")],
+                             capture_output=True, text=True, check=True).stdout
+    assert [line.split("[")[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line] == ["libc.so.6"]
+
+
 def test_pythonfmu_loop_in_a_c_host_equals_orthoglide_run(plan_host, fmu_dir, tmp_path):
     """The closed loop (trajectory, GPC, plant: the default scenario) in the C host with an empty
     environment (no LD_PRELOAD, PYTHONHOME, PYTHONPATH or PATH) equals ``orthoglide run``'s CSV

@@ -1,4 +1,4 @@
-"""The short form of the pythonfmu stress harness (bench/stress_pythonfmu.py, issue 14): short
+"""The short form of the pythonfmu stress harness (bench/stress_pythonfmu.py): short
 processes in every host pattern with glibc's heap checks on, one process under valgrind, and the
 FMUs' Linux binary being the patched loader (fmu_support.loader)."""
 
@@ -77,17 +77,20 @@ def test_valgrind_log_parser_counts_the_stock_loaders_exit_error():
 
 
 def test_fmus_carry_the_patched_loader(fmu_dir):
-    """Every FMU's Linux binary is the loader compiled from the patched sources, not pythonfmu's."""
+    """Every FMU's Linux binary is our shim, with the loader compiled from the patched sources (not
+    pythonfmu's) beside it; the Windows binary stays pythonfmu's stock DLL."""
     from importlib import resources
 
-    from fmu_support.loader import loader_library, supported
+    from fmu_support.loader import LIBRARY, SHIM, loader_library, supported
 
     if not supported()[0]:
         pytest.skip(supported()[1])
     patched = loader_library().read_bytes()
-    stock = (resources.files("pythonfmu") / "resources" / "binaries" / "linux64"
-             / "libpythonfmu-export.so").read_bytes()
-    assert patched != stock
+    shim = loader_library().with_name(SHIM).read_bytes()
+    stock = resources.files("pythonfmu") / "resources" / "binaries"
+    assert patched != (stock / "linux64" / "libpythonfmu-export.so").read_bytes()
     for name in FMUS:
         with zipfile.ZipFile(fmu_dir / f"{name}.fmu") as fmu:
-            assert fmu.read(f"binaries/linux64/{name}.so") == patched, name
+            assert fmu.read(f"binaries/linux64/{name}.so") == shim, name
+            assert fmu.read(f"binaries/linux64/{LIBRARY}") == patched, name
+            assert fmu.read(f"binaries/win64/{name}.dll") == (stock / "win64" / "pythonfmu-export.dll").read_bytes()

@@ -1,7 +1,8 @@
-"""Self-containment of the native FMUs: their SSP runs in ecos and in libcosim with a clean
-environment (as ``env -i``: no LD_PRELOAD, PYTHONHOME or PYTHONPATH, no Python on PATH; libcosim
-through its C library in a C host, no Python in the process) and equals `orthoglide run --exchange
-jacobi` of the pythonfmu FMUs, within each host's tolerance (see test_hosts.py)."""
+"""Self-containment of both flavours: the SSP of the native FMUs, and that of the pythonfmu FMUs,
+runs in ecos and in libcosim with a clean environment (as ``env -i``: no LD_PRELOAD, PYTHONHOME or
+PYTHONPATH, no Python on PATH; libcosim through its C library in a C host, no Python in the
+process) and equals `orthoglide run --exchange jacobi` of the pythonfmu FMUs, within each host's
+tolerance (see test_hosts.py)."""
 
 from __future__ import annotations
 
@@ -51,13 +52,21 @@ def test_native_ssp_in_a_clean_environment_matches_our_jacobi_master(host, contr
     assert len(rows) == 27
 
 
+@pytest.mark.parametrize("controller", CONTROLLERS)
 @pytest.mark.parametrize("host", CLEAN_HOSTS)
-def test_the_clean_environment_is_clean_enough_to_stop_pythonfmu(host, host_cases, tmp_path):
-    """The same run with the pythonfmu SSP fails there: the environment really holds no Python."""
+def test_pythonfmu_ssp_in_a_clean_environment_matches_our_jacobi_master(host, controller, host_cases, tmp_path):
+    """The pythonfmu SSP needs no LD_PRELOAD, PYTHONHOME or PYTHONPATH either: the FMUs' shim loads
+    the libpython they were built against and starts it with the build's virtual environment. In
+    ecos, and in libcosim's C host with no Python in the process, it equals our Jacobi master."""
     require_host(host)
-    ssp, _ = host_cases["ctc"]
-    with pytest.raises(HostError):
-        run_host(host, ssp, timeout=120, clean=True)
+    ssp, reference = host_cases[controller]
+    out = tmp_path / f"{host}_{controller}.csv"
+    run = run_host(host, ssp, out=out, timeout=120, clean=True)
+    assert any("clean environment" in note for note in run.notes)
+    rows = compare_files(out, reference, **TOLERANCE[host])
+    failed = [(r.column, r.max_abs_deviation, r.at_time) for r in rows if not r.ok]
+    assert not failed, failed
+    assert len(rows) == 27
 
 
 def test_fmpy_is_no_clean_host(native_ssps):

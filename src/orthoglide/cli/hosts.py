@@ -82,7 +82,8 @@ def add_host_run_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--clean-env", action="store_true",
                    help="ecos, libcosim: run the host with a clean environment (as env -i: no LD_PRELOAD, "
                         "PYTHONHOME, PYTHONPATH, no Python on PATH; libcosim through its C library in a C "
-                        "host): for an SSP of native FMUs (export-ssp --flavour native)")
+                        "host, no Python in the process): native FMUs need nothing, the pythonfmu FMUs "
+                        "load the Python they were built with themselves")
     p.add_argument("--all-cpus", action="store_true",
                    help="ecos, libcosim: let the host spread over every CPU. By default it is kept on the one it "
                         "starts on: its thread pool hands every step of our microsecond FMUs to another core "

@@ -1,13 +1,11 @@
-"""What every host driver shares: the environment a native host needs to load pythonfmu FMUs,
-a subprocess runner that never hangs, the conversion of a host's samples into our result CSV,
-and :class:`HostError`.
+"""What every host driver shares: the environments of a host process, a subprocess runner that
+never hangs, the conversion of a host's samples into our result CSV, and :class:`HostError`.
 
-pythonfmu's Linux binary (``binaries/linux64/<Model>.so``) calls the CPython API but does not
-link ``libpython``; inside a Python process (FMPy, libcosimpy) the symbols are already there, a
-native host (ecos, proxyfmu, libcosim's C++ tools, Simulink) must preload the library. The
-interpreter it then starts embedded does not know our virtual environment either: without
-``PYTHONHOME``/``PYTHONPATH`` the FMU's ``import numpy`` fails. :func:`native_environment`
-sets both (DESIGN.md §4).
+A native host (ecos, proxyfmu, libcosim's C tools) needs nothing to load our pythonfmu FMUs: their
+Linux binary is a shim (``fmu_support/loader/pythonfmu_shim.c``) that loads the libpython the FMU
+was built against and starts it with the build's virtual environment, so no ``LD_PRELOAD``,
+``PYTHONHOME`` or ``PYTHONPATH`` is set. :func:`host_environment` is the caller's environment
+(with the host's own folders on ``PATH``), :func:`clean_environment` the one of ``env -i``.
 """
 
 from __future__ import annotations
@@ -16,10 +14,7 @@ import math
 
 import os
 import signal
-import site
 import subprocess
-import sys
-import sysconfig
 import tempfile
 import time
 from dataclasses import dataclass
@@ -30,7 +25,7 @@ import numpy as np
 
 from orchestration import write_result
 
-__all__ = ["HostError", "HostRun", "libpython_path", "native_environment", "clean_environment", "run_process", "read_system",
+__all__ = ["HostError", "HostRun", "host_environment", "clean_environment", "run_process", "read_system",
            "write_host_result", "host_scratch", "DEFAULT_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 600.0  # [s] wall-clock limit of one host run
@@ -60,57 +55,21 @@ class HostRun:
     notes: list[str]
 
 
-def libpython_path() -> Path:
-    """The shared libpython of the running interpreter (``sysconfig`` LDLIBRARY/INSTSONAME in LIBDIR)."""
-    libdir = sysconfig.get_config_var("LIBDIR") or ""
-    names = [sysconfig.get_config_var(k) for k in ("INSTSONAME", "LDLIBRARY")]
-    for name in names:
-        if name and (name.endswith((".so", ".dylib")) or ".so." in name):
-            candidate = Path(libdir) / name
-            if candidate.exists():
-                return candidate
-    raise HostError("environment", f"no shared libpython found (LIBDIR={libdir!r}, names={names}); "
-                    "pythonfmu FMUs in a native host need a Python built with --enable-shared")
-
-
-def _site_packages() -> list[str]:
-    paths = list(site.getsitepackages()) if hasattr(site, "getsitepackages") else []
-    purelib = sysconfig.get_paths()["purelib"]
-    if purelib not in paths:
-        paths.insert(0, purelib)
-    return [p for p in paths if Path(p).is_dir()]
-
-
-def native_environment(base: Mapping[str, str] | None = None, extra_path: Sequence[str | Path] = ()
-                       ) -> dict[str, str]:
-    """Environment of a native host process that loads pythonfmu FMUs.
-
-    - ``LD_PRELOAD``: libpython (prepended to any existing value);
-    - ``PYTHONHOME``: the base installation (stdlib) of this interpreter;
-    - ``PYTHONPATH``: this environment's site-packages (numpy, scipy, ...), so the FMUs'
-      imports resolve as in our own master;
-    - ``PYTHONEXECUTABLE``: this interpreter (read by some embedders; harmless elsewhere);
-    - ``PYTHONNOUSERSITE=1``: no user site-packages in the middle;
-    - ``PATH``: ``extra_path`` first (e.g. the folder of ``proxyfmu``).
-    """
+def host_environment(base: Mapping[str, str] | None = None, extra_path: Sequence[str | Path] = ()
+                     ) -> dict[str, str]:
+    """Environment of a native host process: ``base`` (default: ours) as it is, with ``extra_path``
+    first on ``PATH`` (e.g. the folder of ``proxyfmu``). Nothing is added for the pythonfmu FMUs."""
     env = dict(os.environ if base is None else base)
-    lib = str(libpython_path())
-    preload = [p for p in env.get("LD_PRELOAD", "").split(":") if p and p != lib]
-    env["LD_PRELOAD"] = ":".join([lib, *preload])
-    env["PYTHONHOME"] = sys.base_prefix
-    python_path = [*_site_packages(), *[p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]]
-    env["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(python_path))
-    env["PYTHONEXECUTABLE"] = sys.executable
-    env["PYTHONNOUSERSITE"] = "1"
     if extra_path:
         env["PATH"] = os.pathsep.join([*(str(p) for p in extra_path), env.get("PATH", "")])
     return env
 
 
 def clean_environment(extra_path: Sequence[str | Path] = ()) -> dict[str, str]:
-    """Environment of a host process that loads native FMUs only, as ``env -i PATH=<extra_path>``
-    gives it: nothing inherited (no ``LD_PRELOAD``, ``PYTHONHOME``, ``PYTHONPATH``), and ``PATH``
-    holds ``extra_path`` alone (the host's own folder: no Python on it)."""
+    """Environment of a host process as ``env -i PATH=<extra_path>`` gives it: nothing inherited (no
+    ``LD_PRELOAD``, ``PYTHONHOME``, ``PYTHONPATH``), and ``PATH`` holds ``extra_path`` alone (the
+    host's own folder: no Python on it). Native FMUs need nothing else, and neither do our pythonfmu
+    FMUs (their shim finds the Python they were built with)."""
     env = {"PATH": os.pathsep.join(str(p) for p in extra_path)} if extra_path else {}
     on_path = [Path(d) / name for d in env.get("PATH", "").split(os.pathsep) if d
                for name in ("python", "python3")]

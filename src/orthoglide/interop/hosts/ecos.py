@@ -6,8 +6,8 @@ Quirks of ecos 0.7.2 handled here (docs/hosts/ecos.md):
 - the wheel ships ``binaries/ecos`` and ``binaries/proxyfmu`` without the executable bit: the
   driver uses executable copies in a cache folder (``$XDG_CACHE_HOME/orthoglide-fmi/``);
   they need Debian's ``libtbb12`` (``scripts/install-system-deps.sh``);
-- native host: libpython preloaded and the Python environment exported
-  (:func:`~orthoglide.interop.hosts.common.native_environment`);
+- native host: it runs in our environment (:func:`~orthoglide.interop.hosts.common.host_environment`);
+  the pythonfmu FMUs load their Python themselves (their shim, ``fmu_support.loader``);
 - parameters of the SSD's bindings are applied only with ``--parameterSet default``;
 - a run of fewer than 10 steps crashes (integer division by zero in its progress report): the
   driver runs at least 10 steps and keeps the ones asked for;
@@ -45,7 +45,7 @@ import numpy as np
 
 
 from .common import (read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, clean_environment,
-                     host_scratch, native_environment, run_process)
+                     host_scratch, host_environment, run_process)
 from .affinity import one_cpu
 
 __all__ = ["run", "available", "binaries", "proxy_source", "csv_config", "logged_columns", "HOST", "MIN_STEPS"]
@@ -116,7 +116,7 @@ def _tools_dir() -> Path:
 def available() -> tuple[bool, str]:
     try:
         ecos, _ = binaries()
-        run_process(HOST, [str(ecos), "--version"], tempfile.gettempdir(), native_environment(), timeout=30)
+        run_process(HOST, [str(ecos), "--version"], tempfile.gettempdir(), host_environment(), timeout=30)
     except HostError as err:
         text = str(err)
         if "libtbb" in text:
@@ -206,8 +206,8 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
 def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAULT_TIMEOUT,
         proxy: bool = False, remote: str | None = None, clean: bool = False, all_cpus: bool = False) -> HostRun:
     """Simulate ``ssp`` with ``ecos simulate``; ``proxy``: every FMU in its own proxyfmu process;
-    ``clean``: in a clean environment (:func:`~.common.clean_environment`, for native FMUs) instead of
-    the one pythonfmu FMUs need; ``all_cpus``: ecos not kept on one CPU (:mod:`.affinity`)."""
+    ``clean``: in a clean environment (:func:`~.common.clean_environment`) instead of ours;
+    ``all_cpus``: ecos not kept on one CPU (:mod:`.affinity`)."""
     ssp = Path(ssp).resolve()
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
     ecos, proxyfmu = binaries()
@@ -239,7 +239,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
                    "--parameterSet", PARAMETER_SET, "--logLevel", "warn",
                    "--csvConfig", str(config), "--noParallel"]
         env = (clean_environment([proxyfmu.parent, _tools_dir()]) if clean
-               else native_environment(extra_path=[proxyfmu.parent]))
+               else host_environment(extra_path=[proxyfmu.parent]))
         env["TMPDIR"] = str(tmp / "tmp")  # its unzipped copies, removed with ours (host_scratch)
         if clean:
             notes.append("clean environment: " + " ".join(f"{k}={v}" for k, v in env.items()))
