@@ -18,26 +18,29 @@
  *   2. starts the interpreter if nobody has (a C host), with Py_InitializeFromConfig, which
  *      returns an error (the standard library not found, a bad PYTHONHOME) where Py_Initialize,
  *      the loader's call, would abort the host. The program name is the Python executable that
- *      built the FMU (its virtual environment, found by its pyvenv.cfg, gives numpy and scipy);
- *      PYTHONHOME and PYTHONPATH still apply. The interpreter is left running: it cannot be
- *      restarted in a process (numpy does not support a second initialisation), so no FMU's
- *      unload may finalise it, as in a Python host, where it outlives every FMU too.
+ *      built the FMU (its virtual environment, found by its pyvenv.cfg, gives the packages of the
+ *      build); PYTHONHOME and PYTHONPATH still apply. Two FMUs started at once take turns (an
+ *      flock on libpython's file). The interpreter is left running: it cannot be restarted in a
+ *      process (numpy does not support a second initialisation), so no FMU's unload may finalise
+ *      it, as in a Python host, where it outlives every FMU too.
  *   3. loads the loader (RTLD_LOCAL) from this library's folder and takes its functions.
  *
  * Every failure makes fmi2Instantiate return NULL after logging what is missing (through the
  * host's logger, whatever loggingOn says); nothing aborts the host. After that the calls go
  * straight to the loader's functions, and the component is the loader's own.
  */
-#define _GNU_SOURCE /* dladdr, RTLD_DEFAULT, RTLD_NODELETE */
+#define _GNU_SOURCE /* dladdr, RTLD_DEFAULT, RTLD_NODELETE, O_CLOEXEC, flock */
 #include <Python.h>
 
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "fmi2Functions.h"
@@ -234,21 +237,49 @@ static int start_python(void *python)
     return 1;
 }
 
+/* A lock on the file of the libpython that defines `function`, or -1. Every FMU carries its own
+ * copy of this shim (its own statics), so two FMUs instantiated at once on two threads of a host
+ * would both see no interpreter and both start one; an flock is taken per open file description,
+ * so it excludes them within a process too (and makes processes start their Python in turn). */
+static int lock_python_start(void *function)
+{
+    Dl_info info;
+    int fd;
+    if (dladdr(function, &info) == 0 || info.dli_fname == NULL)
+        return -1;
+    fd = open(info.dli_fname, O_RDONLY | O_CLOEXEC);
+    if (fd >= 0 && flock(fd, LOCK_EX) != 0) {
+        close(fd);
+        fd = -1;
+    }
+    return fd;
+}
+
 /* steps 1 and 2: the Python C API in the global scope, its interpreter running */
 static int ensure_python(void)
 {
     is_initialized_fn *is_initialized;
-    void *python = RTLD_DEFAULT;
-    if (!find(RTLD_DEFAULT, "Py_IsInitialized", &is_initialized)) {
+    void *python = RTLD_DEFAULT, *address;
+    int lock, running;
+    address = dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (address == NULL) {
         python = open_libpython();
         if (python == NULL)
             return 0;
-        if (!find(python, "Py_IsInitialized", &is_initialized)) {
+        address = dlsym(python, "Py_IsInitialized");
+        if (address == NULL) {
             set_error("%s has no Py_IsInitialized (%s)", SHIM_LIBPYTHON, dlerror());
             return 0;
         }
     }
-    return is_initialized() || start_python(python);
+    memcpy(&is_initialized, &address, sizeof address);
+    if (is_initialized())
+        return 1;
+    lock = lock_python_start(address);
+    running = is_initialized() || start_python(python);
+    if (lock >= 0)
+        close(lock); /* releases the flock */
+    return running;
 }
 
 #define RESOLVE(name, parameters, arguments) &&find(loader_handle, #name, &loader.name)
