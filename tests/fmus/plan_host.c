@@ -2,6 +2,7 @@
  * plan_host.c -- a C host of a closed loop of FMI 2.0 co-simulation FMUs: no Python in the process.
  *
  *   plan_host <plan-file>
+ *   plan_host --together <plan-file>
  *
  * The plan file (written by tests/fmus/test_c_host.py from our master's own plan) has one record a
  * line, numbers in "%.17g", names without spaces:
@@ -21,8 +22,13 @@
  * fmi2Terminate and fmi2FreeInstance of each. It prints every row (time, then the cache) in
  * "%.17g", and the messages the FMUs logged on stderr. Exit code 0 on success, 1 when a call
  * failed or an FMU logged an error, 2 for a bad plan.
+ *
+ * --together: only instantiate the plan's FMUs, all at the same moment, each on a thread of its
+ * own (a barrier), then free them; prints "instance <name> ok" or "... NULL" for each.
  */
+#define _POSIX_C_SOURCE 200809L /* pthread barriers */
 #include <dlfcn.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -215,22 +221,58 @@ static int run(FILE *in)
     return status != 0 || errors_logged ? 1 : 0;
 }
 
+static pthread_barrier_t start_line;
+
+static void *instantiate_at_once(void *fmu)
+{
+    Fmu *f = fmu;
+    pthread_barrier_wait(&start_line);
+    f->instance = f->instantiate(f->name, fmi2CoSimulation, f->guid, f->resources, &CALLBACKS, fmi2False, fmi2True);
+    return NULL;
+}
+
+static int together(FILE *in)
+{
+    pthread_t threads[MAX_FMUS];
+    int i, failed = 0;
+    if (fscanf(in, "fmus %d", &n_fmus) != 1 || n_fmus < 1 || n_fmus > MAX_FMUS)
+        return 2;
+    for (i = 0; i < n_fmus; i++)
+        if (fscanf(in, " fmu %4095s %255s %4095s %63s", fmus[i].library, fmus[i].guid, fmus[i].resources,
+                   fmus[i].name) != 4 || !load(&fmus[i]))
+            return 2;
+    pthread_barrier_init(&start_line, NULL, (unsigned)n_fmus);
+    for (i = 0; i < n_fmus; i++)
+        if (pthread_create(&threads[i], NULL, instantiate_at_once, &fmus[i]) != 0)
+            return 1; /* the barrier waits for every thread: nothing to do but leave */
+    for (i = 0; i < n_fmus; i++)
+        pthread_join(threads[i], NULL);
+    for (i = 0; i < n_fmus; i++) {
+        printf("instance %s %s\n", fmus[i].name, fmus[i].instance != NULL ? "ok" : "NULL");
+        if (fmus[i].instance == NULL)
+            failed = 1;
+        else
+            fmus[i].free_instance(fmus[i].instance);
+    }
+    return failed;
+}
+
 int main(int argc, char **argv)
 {
     FILE *in;
-    int code;
-    if (argc != 2) {
-        fprintf(stderr, "usage: plan_host <plan-file>\n");
+    int code, at_once = argc == 3 && strcmp(argv[1], "--together") == 0;
+    if (argc != 2 && !at_once) {
+        fprintf(stderr, "usage: plan_host [--together] <plan-file>\n");
         return 2;
     }
-    in = fopen(argv[1], "r");
+    in = fopen(argv[argc - 1], "r");
     if (in == NULL) {
-        fprintf(stderr, "cannot open %s\n", argv[1]);
+        fprintf(stderr, "cannot open %s\n", argv[argc - 1]);
         return 2;
     }
-    code = run(in);
+    code = at_once ? together(in) : run(in);
     fclose(in);
     if (code == 2)
-        fprintf(stderr, "bad plan file %s\n", argv[1]);
+        fprintf(stderr, "bad plan file %s\n", argv[argc - 1]);
     return code;
 }

@@ -37,7 +37,7 @@ def plan_host(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("plan_host") / "plan_host"
     subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
                     f"-I{Path(fmpy.__file__).parent / 'c-code'}", f"-I{ROOT / 'orchestration' / 'c'}", "-o", str(out),
-                    str(HOST_SOURCE), "-ldl"], check=True, capture_output=True, text=True)
+                    str(HOST_SOURCE), "-ldl", "-pthread"], check=True, capture_output=True, text=True)
     return out
 
 
@@ -101,8 +101,8 @@ def write_plan(scenario, folder: Path, keep: str | None = None, extra: dict | No
     return path, ["time", *columns], unzipped
 
 
-def run_host(host: Path, plan: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
-    done = subprocess.run([str(host), str(plan)], env=env, capture_output=True, text=True, timeout=300)
+def run_host(host: Path, plan: Path, env: dict[str, str], *options: str) -> subprocess.CompletedProcess:
+    done = subprocess.run([str(host), *options, str(plan)], env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode >= 0, f"the host died of signal {-done.returncode}:\n{done.stderr[-3000:]}"
     return done
 
@@ -153,6 +153,19 @@ def test_pythonfmu_loop_in_a_c_host_equals_orthoglide_run(plan_host, fmu_dir, tm
     assert header == columns and rows.shape == reference.shape == (706, len(columns))
     assert np.array_equal(rows, reference), np.max(np.abs(rows - reference))
     assert np.ptp(rows[:, columns.index("controller.force_1")]) > 0  # the loop moved
+
+
+def test_fmus_instantiated_at_once_on_threads_start_one_python(plan_host, fmu_dir, tmp_path):
+    """Three FMUs, each with its own copy of the shim, instantiated at the same moment on three
+    threads of the C host: Python is started once (they take turns), and every instance works."""
+    from orthoglide.simulation.scenarios import Scenario
+
+    plan, _, _ = write_plan(Scenario(fmu_dir=str(fmu_dir)), tmp_path)
+    for _ in range(3):
+        done = run_host(plan_host, plan, {}, "--together")
+        assert done.returncode == 0, done.stdout + done.stderr[-3000:]
+        assert sorted(done.stdout.splitlines()) == [f"instance {name} ok" for name in ("controller", "plant",
+                                                                                       "trajectory")], done.stdout
 
 
 def test_a_bad_pythonhome_gives_null_and_a_message_not_an_abort(plan_host, fmu_dir, tmp_path):
