@@ -81,6 +81,14 @@ def _compiler() -> str:
                       "scripts/install-system-deps.sh as root or `apt-get install g++`")
 
 
+def _c_compiler() -> str:
+    compiler = shim.c_compiler()
+    if compiler is None:
+        raise LoaderError("no C compiler (gcc) found to build the pythonfmu FMUs' shim; run "
+                          "scripts/install-system-deps.sh as root or `apt-get install gcc`")
+    return compiler
+
+
 def _python_include() -> Path:
     include = Path(sysconfig.get_paths()["include"])
     if not (include / "Python.h").is_file():
@@ -164,7 +172,7 @@ def loader_library(progress=print) -> Path:
         built = Path(tmp) / LIBRARY
         _run("compiling the loader", [_compiler(), *FLAGS, f"-I{sources}", f"-I{_python_include()}",
                                       *(str(sources / unit) for unit in UNITS), "-o", str(built)])
-        shim.compile_shim(Path(tmp) / SHIM, fmi_headers(sources), _python_include(), _run)
+        shim.compile_shim(Path(tmp) / SHIM, _c_compiler(), fmi_headers(sources), _python_include(), _run)
         target.parent.mkdir(parents=True, exist_ok=True)
         for name in (SHIM, LIBRARY):  # the loader last: its presence means both are there
             staged = target.with_name(f".{name}.{os.getpid()}")
@@ -179,7 +187,8 @@ def build_shim(target: Path | str, **inputs) -> Path:
     against a Python that lacks numpy or a libpython that is not there."""
     with tempfile.TemporaryDirectory(prefix="pythonfmu_shim_") as tmp:
         sources = _patched_sources(_sdist(_cache_root()), Path(tmp))
-        return shim.compile_shim(Path(target), fmi_headers(sources), _python_include(), _run, **inputs)
+        return shim.compile_shim(Path(target), _c_compiler(), fmi_headers(sources), _python_include(), _run,
+                                 **inputs)
 
 
 def install_loader(fmu: Path | str, library: Path | str) -> int:

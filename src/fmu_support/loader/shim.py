@@ -63,15 +63,10 @@ def shim_inputs(executable: str | None = None, libpython: str | None = None, son
             "SHIM_LIBPYTHON_SONAME": default_soname if soname is None else soname}
 
 
-def compile_shim(target: Path, fmi_headers: Path, python_include: Path, run, **inputs) -> Path:
-    """Compile the shim into ``target`` with ``inputs`` (:func:`shim_inputs`'s keywords); ``run(what,
-    command)`` runs the compiler and raises the caller's error on a failure."""
-    compiler = c_compiler()
-    if compiler is None:
-        from . import LoaderError
-
-        raise LoaderError("no C compiler (gcc) found to build the pythonfmu FMUs' shim; run "
-                          "scripts/install-system-deps.sh as root or `apt-get install gcc`")
+def compile_shim(target: Path, compiler: str, fmi_headers: Path, python_include: Path, run, **inputs) -> Path:
+    """Compile the shim into ``target`` with ``compiler`` (:func:`c_compiler`) and ``inputs``
+    (:func:`shim_inputs`'s keywords); ``run(what, command)`` runs it and raises the caller's error
+    on a failure."""
     defines = [f"-D{name}={_c_string(value)}" for name, value in shim_inputs(**inputs).items()]
     run("compiling the pythonfmu shim", [compiler, *FLAGS, "-isystem", str(python_include), f"-I{fmi_headers}",
                                          *defines, str(SOURCE), "-o", str(target), "-ldl"])
