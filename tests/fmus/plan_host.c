@@ -134,6 +134,19 @@ static int set_param(FILE *in, const Fmu *f)
     return -1;
 }
 
+/* the "fmus N" record and its N "fmu" lines, each library loaded; 0 for a bad plan */
+static int read_fmus(FILE *in)
+{
+    int i;
+    if (fscanf(in, "fmus %d", &n_fmus) != 1 || n_fmus < 1 || n_fmus > MAX_FMUS)
+        return 0;
+    for (i = 0; i < n_fmus; i++)
+        if (fscanf(in, " fmu %4095s %255s %4095s %63s", fmus[i].library, fmus[i].guid, fmus[i].resources,
+                   fmus[i].name) != 4 || !load(&fmus[i]))
+            return 0;
+    return 1;
+}
+
 static unsigned vrs[2][MAX_OPS][MAX_VALUES];
 static int slots[2][MAX_OPS][MAX_VALUES];
 
@@ -172,12 +185,8 @@ static int run(FILE *in)
     int i, k, j, steps, width, n_first, n_plan, n_params, versions[MAX_FMUS], status;
     void *step_functions[MAX_FMUS], *instances[MAX_FMUS];
     plan_result result;
-    if (fscanf(in, "fmus %d", &n_fmus) != 1 || n_fmus < 1 || n_fmus > MAX_FMUS)
+    if (!read_fmus(in))
         return 2;
-    for (i = 0; i < n_fmus; i++)
-        if (fscanf(in, " fmu %4095s %255s %4095s %63s", fmus[i].library, fmus[i].guid, fmus[i].resources,
-                   fmus[i].name) != 4 || !load(&fmus[i]))
-            return 2;
     if (fscanf(in, " experiment %lf %lf %lf %d %d", &t0, &stop, &h, &steps, &width) != 5 || steps < 1 ||
         width < 1 || width > MAX_WIDTH)
         return 2;
@@ -235,12 +244,8 @@ static int together(FILE *in)
 {
     pthread_t threads[MAX_FMUS];
     int i, failed = 0;
-    if (fscanf(in, "fmus %d", &n_fmus) != 1 || n_fmus < 1 || n_fmus > MAX_FMUS)
+    if (!read_fmus(in))
         return 2;
-    for (i = 0; i < n_fmus; i++)
-        if (fscanf(in, " fmu %4095s %255s %4095s %63s", fmus[i].library, fmus[i].guid, fmus[i].resources,
-                   fmus[i].name) != 4 || !load(&fmus[i]))
-            return 2;
     pthread_barrier_init(&start_line, NULL, (unsigned)n_fmus);
     for (i = 0; i < n_fmus; i++)
         if (pthread_create(&threads[i], NULL, instantiate_at_once, &fmus[i]) != 0)
