@@ -16,18 +16,32 @@
 void og_robot_nominal(OgRobot *r)
 {
     r->leg_length[0] = r->leg_length[1] = r->leg_length[2] = OG_NOMINAL_LEG_LENGTH;
-    r->platform_mass = 3.0;
-    r->carriage_mass = 2.0;
-    r->rotor_mass = 6.0;
-    r->leg_mass = 1.2;
-    r->viscous_friction = 40.0;
-    r->coulomb_friction = 20.0;
-    r->friction_velocity = 1e-2;
-    r->gravity = 9.81;
-    r->workspace.cube_min = -0.12678;
-    r->workspace.cube_max = 0.07322;
-    r->workspace.joint_min = 0.1268;
-    r->workspace.joint_max = 0.3838;
+#define NOMINAL(name, nominal, positive) r->name = nominal;
+    OG_ROBOT_SCALARS(NOMINAL)
+#undef NOMINAL
+#define NOMINAL_BOUND(name, nominal) r->workspace.name = nominal;
+    OG_WORKSPACE_BOUNDS(NOMINAL_BOUND)
+#undef NOMINAL_BOUND
+}
+
+size_t og_robot_size(void)
+{
+    return sizeof(OgRobot);
+}
+
+void og_robot_from_values(OgRobot *r, const double values[OG_ROBOT_N_VALUES])
+{
+    size_t k = 0;
+    int i;
+    for (i = 0; i < 3; i++) {
+        r->leg_length[i] = values[k++];
+    }
+#define TAKE(name, nominal, positive) r->name = values[k++];
+    OG_ROBOT_SCALARS(TAKE)
+#undef TAKE
+#define TAKE_BOUND(name, nominal) r->workspace.name = values[k++];
+    OG_WORKSPACE_BOUNDS(TAKE_BOUND)
+#undef TAKE_BOUND
 }
 
 static int require(const char *name, double value, int strictly_positive, char *msg, size_t cap)
@@ -46,19 +60,16 @@ static int require(const char *name, double value, int strictly_positive, char *
 
 int og_robot_check(const OgRobot *r, char *msg, size_t cap)
 {
-    /* the field order of parameters._POSITIVE_FIELDS, then _NON_NEGATIVE_FIELDS */
     const double a = fmax(fabs(r->workspace.cube_min), fabs(r->workspace.cube_max));
     const double needed = sqrt(2.0) * a;
     char text[32];
     int i;
-    if (!(require("leg_length_1", r->leg_length[0], 1, msg, cap) && require("leg_length_2", r->leg_length[1], 1, msg, cap) &&
-          require("leg_length_3", r->leg_length[2], 1, msg, cap) && require("platform_mass", r->platform_mass, 1, msg, cap) &&
-          require("friction_velocity", r->friction_velocity, 1, msg, cap) &&
-          require("carriage_mass", r->carriage_mass, 0, msg, cap) && require("rotor_mass", r->rotor_mass, 0, msg, cap) &&
-          require("leg_mass", r->leg_mass, 0, msg, cap) && require("viscous_friction", r->viscous_friction, 0, msg, cap) &&
-          require("coulomb_friction", r->coulomb_friction, 0, msg, cap) && require("gravity", r->gravity, 0, msg, cap))) {
+    /* the order of parameters._POSITIVE_FIELDS, then _NON_NEGATIVE_FIELDS (OG_ROBOT_CHECKS) */
+#define REQUIRE(name, member, positive) &&require(#name, r->member, positive, msg, cap)
+    if (!(1 OG_ROBOT_CHECKS(REQUIRE))) {
         return 0;
     }
+#undef REQUIRE
     for (i = 0; i < 3; i++) {
         if (r->leg_length[i] <= needed) {
             MESSAGE("leg_length_%d = %s m is too short for the workspace: it must exceed %.6g m (the largest "

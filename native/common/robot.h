@@ -15,30 +15,51 @@
 
 #include <stddef.h>
 
-#define OG_NOMINAL_LEG_LENGTH 0.31058 /* L [m] */
+/* GENERATED at build time from orthoglide_model.parameters (src/native_fmus/robot_constants.py):
+ * OG_NOMINAL_LEG_LENGTH, and the tables of the parameters (name, nominal value, sign), of the
+ * workspace bounds and of the checks, from which the struct, og_robot_nominal and og_robot_check
+ * are built. A robot parameter is declared once, in Python. */
+#include "robot_parameters.h"
 
-/* Validity domain of the model (orthoglide_model.parameters.Workspace). */
+/* Validity domain of the model (orthoglide_model.parameters.Workspace): cube_min, cube_max bound
+ * the platform coordinates x, y, z [m], joint_min, joint_max the actuator positions [m]. */
 typedef struct OgWorkspace {
-    double cube_min, cube_max;   /* platform coordinates x, y, z [m] */
-    double joint_min, joint_max; /* actuator positions [m] */
+#define OG_WORKSPACE_MEMBER(name, nominal) double name;
+    OG_WORKSPACE_BOUNDS(OG_WORKSPACE_MEMBER)
+#undef OG_WORKSPACE_MEMBER
 } OgWorkspace;
 
-/* One robot, nominal or "true" (orthoglide_model.parameters.RobotParameters). */
+/* One robot, nominal or "true" (orthoglide_model.parameters.RobotParameters): the leg lengths
+ * L_i [m], then one double per parameter of OG_ROBOT_SCALARS (platform_mass m_p [kg], ...,
+ * friction_velocity v_eps [m/s], gravity g [m/s^2] along -y), then the workspace. */
 typedef struct OgRobot {
-    double leg_length[3];    /* L_i [m] */
-    double platform_mass;    /* m_p, platform + tool [kg] */
-    double carriage_mass;    /* per axis [kg] */
-    double rotor_mass;       /* rotor + screw inertia reflected to the axis, per axis [kg] */
-    double leg_mass;         /* m_l, one leg (slender bar) [kg] */
-    double viscous_friction; /* f_v [N s/m] */
-    double coulomb_friction; /* f_c [N] */
-    double friction_velocity;/* v_eps of f_c tanh(qd / v_eps) [m/s] */
-    double gravity;          /* g [m/s^2], along -y */
+    double leg_length[3];
+#define OG_ROBOT_MEMBER(name, nominal, positive) double name;
+    OG_ROBOT_SCALARS(OG_ROBOT_MEMBER)
+#undef OG_ROBOT_MEMBER
     OgWorkspace workspace;
 } OgRobot;
 
 /* The proposed nominal parameter set (RobotParameters.nominal()). */
 void og_robot_nominal(OgRobot *r);
+
+/* For callers that do not see the struct (the ctypes tests): its size, and the robot of
+ * OG_ROBOT_N_VALUES values in the order of native_fmus.robot_constants.robot_value_names()
+ * (the three leg lengths, OG_ROBOT_SCALARS, OG_WORKSPACE_BOUNDS). */
+size_t og_robot_size(void);
+void og_robot_from_values(OgRobot *r, const double values[OG_ROBOT_N_VALUES]);
+
+/* The model parameters of a model's FMU variables (`variables`, a const ModelVariables *: every
+ * OG_ROBOT_SCALARS name is an FMU variable, leg_length the one length of the three legs) into the
+ * robot `robot` (an OgRobot *). */
+#define OG_ROBOT_FROM_VARIABLES(robot, variables)                                    \
+    do {                                                                             \
+        OgRobot *const og_to_ = (robot);                                             \
+        const ModelVariables *const og_from_ = (variables);                          \
+        og_to_->leg_length[0] = og_to_->leg_length[1] = og_to_->leg_length[2] = og_from_->leg_length; \
+        OG_ROBOT_SCALARS(OG_ROBOT_FROM_VARIABLE_)                                    \
+    } while (0)
+#define OG_ROBOT_FROM_VARIABLE_(name, nominal, positive) og_to_->name = og_from_->name;
 
 /* RobotParameters.__post_init__: positive and non-negative fields, legs long enough for the cube. */
 int og_robot_check(const OgRobot *r, char *msg, size_t cap);

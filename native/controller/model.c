@@ -106,15 +106,7 @@ ModelStatus model_initialize(Model *m)
                              "must be >= %d (and the trajectory's preview_steps equal to it)",
                           m->v.preview_steps, design.T_lead, design.T_lead);
     og_robot_nominal(&nominal);  /* the workspace; every model parameter is an FMU variable */
-    nominal.leg_length[0] = nominal.leg_length[1] = nominal.leg_length[2] = m->v.leg_length;
-    nominal.platform_mass = m->v.platform_mass;
-    nominal.carriage_mass = m->v.carriage_mass;
-    nominal.rotor_mass = m->v.rotor_mass;
-    nominal.leg_mass = m->v.leg_mass;
-    nominal.viscous_friction = m->v.viscous_friction;
-    nominal.coulomb_friction = m->v.coulomb_friction;
-    nominal.friction_velocity = m->v.friction_velocity;
-    nominal.gravity = m->v.gravity;
+    OG_ROBOT_FROM_VARIABLES(&nominal, &m->v);
     if (!og_robot_check(&nominal, msg, sizeof msg))
         return model_fail(m, "%s", msg);
     ctc_init(&m->s.law, &design, &nominal, m->v.preview_steps, m->v.force_limit);

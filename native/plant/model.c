@@ -15,16 +15,8 @@ static ModelStatus true_robot(Model *m)
     OgRobot *r = &m->s.robot;
     char *msg = m->s.message;
     const size_t cap = sizeof m->s.message;
-    og_robot_nominal(r);
-    r->leg_length[0] = r->leg_length[1] = r->leg_length[2] = v->leg_length;
-    r->platform_mass = v->platform_mass;
-    r->carriage_mass = v->carriage_mass;
-    r->rotor_mass = v->rotor_mass;
-    r->leg_mass = v->leg_mass;
-    r->viscous_friction = v->viscous_friction;
-    r->coulomb_friction = v->coulomb_friction;
-    r->friction_velocity = v->friction_velocity;
-    r->gravity = v->gravity;
+    og_robot_nominal(r); /* the workspace */
+    OG_ROBOT_FROM_VARIABLES(r, v);
     if (!og_robot_check(r, msg, cap)) {
         return model_fail(m, "%s", msg);
     }

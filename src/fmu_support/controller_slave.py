@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Callable, ClassVar, Optional
 
 from orthoglide_model import RobotParameters
+from orthoglide_control.sampling import PREVIEW_STEPS, PREVIEW_STEPS_RANGE, SAMPLE_TIME, SAMPLE_TIME_RANGE
 from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
 
 from .robot_parameters import model_parameter_vars, robot_parameters
@@ -44,10 +45,11 @@ CONTROLLER_INPUTS = tuple(v.name for v in INPUTS)
 CONTROLLER_OUTPUTS = tuple(v.name for v in OUTPUTS)
 
 PARAMETERS = (
-    Var("sample_time", "parameter", "Sample time Te of the RST law; do_step must use it [s]", "s", 2.5e-3,
-        min=1e-5, max=1.0),
+    Var("sample_time", "parameter", "Sample time Te of the RST law; do_step must use it [s]", "s", SAMPLE_TIME,
+        min=SAMPLE_TIME_RANGE[0], max=SAMPLE_TIME_RANGE[1]),
     Var("preview_steps", "parameter", "Reference preview P in samples (the q_ref_preview inputs are "
-        "r(t+P)); >= the design's T anticipation", None, 10, type="integer", min=0, max=100),
+        "r(t+P)); >= the design's T anticipation", None, PREVIEW_STEPS, type="integer",
+        min=PREVIEW_STEPS_RANGE[0], max=PREVIEW_STEPS_RANGE[1]),
     Var("loop_delay_steps", "parameter", "Extra loop delay of the host in samples: 0 for a "
         "dependency-ordered master, 1 for a Jacobi host (selects the matching design)", None, 0,
         type="integer", min=0, max=1),

@@ -4,7 +4,8 @@ For each entry of :data:`native_fmus.models.NATIVE_MODELS`:
 
 1. read the twin's ``modelDescription.xml`` and recorded source hash (:mod:`native_fmus.interface`);
 2. stage ``sources/``: the shared FMI 2 layer, the common C, the model's folder, the generated
-   ``variables.h``, FMPy's FMI 2 headers and a README with the compiler line;
+   ``variables.h`` and ``robot_parameters.h`` (:mod:`native_fmus.robot_constants`), FMPy's FMI 2
+   headers and a README with the compiler line;
 3. compile the binary of every target of the variant (:mod:`native_fmus.platforms`: linux64
    with zig for glibc >= 2.17 and, when mingw-w64 is installed, win64); a failed compile fails the
    build;
@@ -32,6 +33,7 @@ from .interface import new_token, native_model_description, read_interface, vari
 from .ls_ref import references_hash, write_ls_ref
 from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
 from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target
+from .robot_constants import HEADER as ROBOT_HEADER, robot_header
 
 __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_source_hash", "stage_sources",
            "BUILD_INFO_FILE", "FMI2_HEADERS", "FmiVariant", "FMI2"]
@@ -93,7 +95,8 @@ FMI 2.0 names no folder for aarch64: on such a machine take the FMI 3.0 build of
 Or with FMPy from the unzipped FMU: fmpy.build.build_platform_binary(<unzipped folder>)
 (CMake; it compiles the <SourceFiles> of modelDescription.xml).
 
-Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
+Files: variables.h is generated from the pythonfmu twin's modelDescription.xml, robot_parameters.h
+from the robot's parameter declaration (orthoglide_model.parameters); model.h is the
 contract between the model (model.c, model_state.h) and the FMI 2 layer (fmi2_layer.c, over
 the version-independent instance of fmi_instance.c); the
 fmi2*.h headers are the FMI 2.0 standard headers (Modelica Association, 2-clause BSD) as shipped
@@ -134,6 +137,7 @@ def stage_sources(model: NativeModel, interface, token: str, sources: Path, pyth
     for name in variant.headers:
         shutil.copy2(_fmi_header_dir() / name, sources / name)
     (sources / "variables.h").write_text(variables_header(interface, token))
+    (sources / ROBOT_HEADER).write_text(robot_header())  # the robot's constants (native/common/robot.h)
     if model.sources is not None:  # generated headers (a controller's designs.h)
         model.sources(python_fmu, sources)
     c_files = sorted(p.name for p in sources.glob("*.c"))

@@ -166,7 +166,8 @@ never run: no Mac was at hand. On a Mac, the cc line above with -o {model_identi
 rebuilds them.
 
 buildDescription.xml lists the same files for tools that build FMUs from source.
-Files: variables.h is generated from the pythonfmu twin's modelDescription.xml; model.h is the
+Files: variables.h is generated from the pythonfmu twin's modelDescription.xml, robot_parameters.h
+from the robot's parameter declaration (orthoglide_model.parameters); model.h is the
 contract between the model (model.c, model_state.h) and the FMI 3 layer (fmi3_layer.c, over
 the version-independent instance of fmi_instance.c); the
 fmi3*.h headers are the FMI 3.0 standard headers (Modelica Association, 2-clause BSD) as shipped

@@ -5,8 +5,8 @@ zero, N1 = 2, N2 = 11, so ``T_lead = 11``: an RstFilter needs ``preview_steps >=
 Every design is checked stable on its own delay: closed loop of the RST with the ZOH double
 integrator plus ``loop_delay_steps`` extra samples (:class:`UnstableDesignError` otherwise).
 
-Loading path (imported inside FMUs): this module imports only :mod:`.rst` and the standard
-library at import time; the design machinery (numpy, cvxpy, python-control) is imported
+Loading path (imported inside FMUs): this module imports only :mod:`.rst`, :mod:`.sampling` and the
+standard library at import time; the design machinery (numpy, cvxpy, python-control) is imported
 lazily inside :func:`design`.  :func:`load_design` needs nothing more than :mod:`.rst`.
 """
 
@@ -17,15 +17,16 @@ import math
 from pathlib import Path
 
 from .rst import RstController
+from .sampling import SAMPLE_TIME
 
 __all__ = ["CONTROLLERS", "LOOP_DELAYS", "DEFAULTS", "design", "default_settings", "load_design"]
 
 CONTROLLERS = ("ctc", "gpc", "rgpc")
 LOOP_DELAYS = (0, 1)
 
-_CTC = {"xi": 1.0, "omega_r": 50.0, "N": 30.0, "Te": 2.5e-3}
-_GPC = {0: {"N1": 1, "N2": 10, "Nu": 1, "lam": 1e-9, "Te": 2.5e-3},
-        1: {"N1": 2, "N2": 11, "Nu": 1, "lam": 1e-9, "Te": 2.5e-3}}
+_CTC = {"xi": 1.0, "omega_r": 50.0, "N": 30.0, "Te": SAMPLE_TIME}
+_GPC = {0: {"N1": 1, "N2": 10, "Nu": 1, "lam": 1e-9, "Te": SAMPLE_TIME},
+        1: {"N1": 2, "N2": 11, "Nu": 1, "lam": 1e-9, "Te": SAMPLE_TIME}}
 _YOULA = {"deg_N": 4, "D_pole": 0.6, "deg_D": 5, "W": ((1.0, -0.6), (0.4,)), "noise_bound": 4.5,
           "noise_samples": 400, "noise_variance": 1e-9, "noise_seed": 0,
           "yd_upper": ((0.006, 1.0), (0.030, 0.6), (0.090, 0.15), (math.inf, 0.02)),

@@ -19,9 +19,45 @@ from typing import Mapping
 
 from .errors import ParameterError
 
-__all__ = ["RobotParameters", "Workspace", "NOMINAL_LEG_LENGTH"]
+__all__ = ["RobotParameters", "Workspace", "NOMINAL_LEG_LENGTH", "Declared", "declared_parameters"]
 
 NOMINAL_LEG_LENGTH = 0.31058  # L [m]
+
+
+@dataclass(frozen=True)
+class Declared:
+    """What the FMUs of both flavours declare of one robot parameter, beside its default.
+
+    This is the one declaration a robot parameter has: the pythonfmu FMUs' variables
+    (``fmu_support.robot_parameters``), the native FMUs' C constants and checks (the generated
+    ``robot_parameters.h`` of ``native_fmus.robot_constants``) and the validation below all
+    read it from the field's metadata.
+
+    Attributes
+    ----------
+    unit : str
+        FMU unit name (``fmu_support.variables.UNITS``).
+    text : str
+        Description of the FMU variable, with the paper's symbol.
+    low, high : float
+        Range the FMUs declare and enforce, in ``unit``.
+    positive : bool
+        The model needs the value > 0 (else >= 0).
+    """
+
+    unit: str
+    text: str
+    low: float
+    high: float
+    positive: bool = False
+
+
+def _parameter(default: float, declared: Declared):
+    return field(default=default, metadata={"declared": declared})
+
+
+# the three legs share one FMU variable, leg_length
+_LEG_LENGTH = Declared("m", "leg length L, same for the three parallelograms", 0.0, 2.0, positive=True)
 
 
 @dataclass(frozen=True)
@@ -92,17 +128,19 @@ class RobotParameters:
         Validity domain of the model.
     """
 
-    leg_length_1: float = NOMINAL_LEG_LENGTH
-    leg_length_2: float = NOMINAL_LEG_LENGTH
-    leg_length_3: float = NOMINAL_LEG_LENGTH
-    platform_mass: float = 3.0
-    carriage_mass: float = 2.0
-    rotor_mass: float = 6.0
-    leg_mass: float = 1.2
-    viscous_friction: float = 40.0
-    coulomb_friction: float = 20.0
-    friction_velocity: float = 1e-2
-    gravity: float = 9.81
+    leg_length_1: float = _parameter(NOMINAL_LEG_LENGTH, _LEG_LENGTH)
+    leg_length_2: float = _parameter(NOMINAL_LEG_LENGTH, _LEG_LENGTH)
+    leg_length_3: float = _parameter(NOMINAL_LEG_LENGTH, _LEG_LENGTH)
+    platform_mass: float = _parameter(3.0, Declared("kg", "platform + tool mass m_p", 0.0, 100.0, positive=True))
+    carriage_mass: float = _parameter(2.0, Declared("kg", "carriage mass per axis", 0.0, 100.0))
+    rotor_mass: float = _parameter(6.0, Declared("kg", "rotor + screw inertia reflected to the axis, per axis",
+                                                 0.0, 100.0))
+    leg_mass: float = _parameter(1.2, Declared("kg", "mass of one leg m_l", 0.0, 100.0))
+    viscous_friction: float = _parameter(40.0, Declared("N.s/m", "viscous actuator friction f_v", 0.0, 1e4))
+    coulomb_friction: float = _parameter(20.0, Declared("N", "Coulomb actuator friction f_c", 0.0, 1e3))
+    friction_velocity: float = _parameter(1e-2, Declared("m/s", "smoothing velocity v_eps of f_c tanh(qd/v_eps)",
+                                                         1e-6, 1.0, positive=True))
+    gravity: float = _parameter(9.81, Declared("m/s2", "gravitational acceleration g, along -y", 0.0, 20.0))
     workspace: Workspace = field(default_factory=Workspace)
 
     def __post_init__(self):
@@ -192,21 +230,15 @@ class RobotParameters:
         return self.perturbed(relative=relative, absolute=absolute)
 
 
-_POSITIVE_FIELDS = (
-    "leg_length_1",
-    "leg_length_2",
-    "leg_length_3",
-    "platform_mass",
-    "friction_velocity",
-)
-_NON_NEGATIVE_FIELDS = (
-    "carriage_mass",
-    "rotor_mass",
-    "leg_mass",
-    "viscous_friction",
-    "coulomb_friction",
-    "gravity",
-)
+def declared_parameters() -> tuple[tuple[str, float, Declared], ...]:
+    """(field name, nominal value, :class:`Declared`) of every scalar parameter, in field order."""
+    return tuple((f.name, f.default, f.metadata["declared"]) for f in dataclasses.fields(RobotParameters)
+                 if "declared" in f.metadata)
+
+
+# checked in this order (the first failure is the message): the positive fields, then the others
+_POSITIVE_FIELDS = tuple(name for name, _, d in declared_parameters() if d.positive)
+_NON_NEGATIVE_FIELDS = tuple(name for name, _, d in declared_parameters() if not d.positive)
 SCALAR_FIELDS = _POSITIVE_FIELDS + _NON_NEGATIVE_FIELDS
 
 

@@ -12,6 +12,8 @@ after fmi2ExitInitializationMode (k = 0) and after every fmi2DoStep (k + 1).
 from __future__ import annotations
 
 from fmu_support import DescribedSlave, Var
+from fmu_support.robot_parameters import declared
+from orthoglide_control.sampling import PREVIEW_STEPS, PREVIEW_STEPS_RANGE, SAMPLE_TIME, SAMPLE_TIME_RANGE
 from fmu_support.workarounds import hold_script_namespace
 from orthoglide_model import RobotParameters, igm
 from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
@@ -20,6 +22,7 @@ from orthoglide_model.trajectories import PLANES, SHAPES, check_feasible, make_t
 hold_script_namespace(globals())  # runs at every instantiation: see fmu_support.workarounds
 
 L0 = NOMINAL_LEG_LENGTH
+_LEG = declared("leg_length")  # the range of the robot's leg_length, as the other FMUs declare it
 
 
 def _vector(prefix: str, what: str, start: float) -> tuple[Var, ...]:
@@ -49,10 +52,11 @@ VARIABLES = (
     Var("start_delay", "parameter", "Rest at the start point before the motion, >= preview_steps "
         "sample_time [s]", "s", 0.05, min=0.0, max=100.0),
     Var("preview_steps", "parameter", "Reference preview P in samples (q_ref_preview = r(t + P Te)); "
-        "equal to the controller's", None, 10, type="integer", min=0, max=100),
-    Var("sample_time", "parameter", "Sample time Te; do_step must use it [s]", "s", 2.5e-3, min=1e-5,
-        max=1.0),
-    Var("leg_length", "parameter", "Nominal leg length L of the IGM [m]", "m", L0, min=0.0, max=2.0),
+        "equal to the controller's", None, PREVIEW_STEPS, type="integer", min=PREVIEW_STEPS_RANGE[0],
+        max=PREVIEW_STEPS_RANGE[1]),
+    Var("sample_time", "parameter", "Sample time Te; do_step must use it [s]", "s", SAMPLE_TIME,
+        min=SAMPLE_TIME_RANGE[0], max=SAMPLE_TIME_RANGE[1]),
+    Var("leg_length", "parameter", "Nominal leg length L of the IGM [m]", "m", L0, min=_LEG.low, max=_LEG.high),
     Var("force_limit", "parameter", "Refuse a figure whose nominal inverse-dynamics forces exceed "
         "this, 0 = no check [N]", "N", 400.0, min=0.0, max=1e5),
 )

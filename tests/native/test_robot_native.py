@@ -12,6 +12,7 @@ import pytest
 
 from native_fmus.compiler import compile_linux64
 from native_fmus.models import NATIVE_ROOT
+from native_fmus.robot_constants import HEADER as ROBOT_HEADER, robot_header, robot_value_names
 from orthoglide_model import ParameterError, RobotParameters, WorkspaceError
 from orthoglide_model.dynamics import ForwardDynamics, InverseDynamics, mass_matrix
 from orthoglide_model.geometry import dgm, igm
@@ -21,18 +22,15 @@ D3 = ctypes.c_double * 3
 M3 = (ctypes.c_double * 3) * 3
 
 
-class OgRobot(ctypes.Structure):
-    _fields_ = [("leg_length", D3)] + [(n, ctypes.c_double) for n in (
-        "platform_mass", "carriage_mass", "rotor_mass", "leg_mass", "viscous_friction", "coulomb_friction",
-        "friction_velocity", "gravity", "cube_min", "cube_max", "joint_min", "joint_max")]
-
-
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
     folder = tmp_path_factory.mktemp("robot")
     for name in ("robot.c", "robot.h", "repr.c", "repr.h"):
         (folder / name).write_bytes((NATIVE_ROOT / "common" / name).read_bytes())
+    (folder / ROBOT_HEADER).write_text(robot_header())  # generated, as the native build does
     lib = ctypes.CDLL(str(compile_linux64(folder, folder / "librobot.so", extra_flags=("-fvisibility=default",))))
+    lib.og_robot_size.restype = ctypes.c_size_t
+    lib.og_robot_from_values.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double)]
     lib.model_repr.restype = ctypes.c_char_p
     lib.og_substep_count.restype = ctypes.c_int
     lib.og_substep_count.argtypes = [ctypes.c_double, ctypes.c_double]
@@ -43,11 +41,16 @@ def lib(tmp_path_factory):
     return lib
 
 
-def c_robot(params: RobotParameters) -> OgRobot:
-    ws = params.workspace
-    return OgRobot(D3(*params.leg_lengths), params.platform_mass, params.carriage_mass, params.rotor_mass,
-                   params.leg_mass, params.viscous_friction, params.coulomb_friction, params.friction_velocity,
-                   params.gravity, ws.cube_min, ws.cube_max, ws.joint_min, ws.joint_max)
+def c_robot(lib, fields) -> ctypes.Array:
+    """The C robot (an OgRobot, through its flat constructor) of RobotParameters or of its fields
+    (a mapping, which may hold values RobotParameters refuses)."""
+    if isinstance(fields, RobotParameters):
+        fields = dict(fields.__dict__)
+    workspace = vars(fields["workspace"])
+    values = [fields[n] if n in fields else workspace[n] for n in robot_value_names()]
+    robot = ctypes.create_string_buffer(lib.og_robot_size())
+    lib.og_robot_from_values(robot, (ctypes.c_double * len(values))(*values))
+    return robot
 
 
 ROBOTS = {
@@ -73,18 +76,18 @@ def _message(buffer) -> str:
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_geometry_and_dynamics_equal_python_exactly(lib, robot):
     params = ROBOTS[robot]
-    r = c_robot(params)
+    r = c_robot(lib, params)
     forward = ctypes.create_string_buffer(512)
     inverse = ctypes.create_string_buffer(512)
-    lib.og_forward_init(forward, ctypes.byref(r), 1.0)
-    lib.og_inverse_init(inverse, ctypes.byref(r), 1.0)
+    lib.og_forward_init(forward, r, 1.0)
+    lib.og_inverse_init(inverse, r, 1.0)
     py_forward, py_inverse = ForwardDynamics(params, 1.0), InverseDynamics(params, 1.0)
     msg = ctypes.create_string_buffer(512)
     for p, pd, force in _poses(300, seed=len(robot)):
         q, out, pdd, gamma = D3(), D3(), D3(), D3()
-        assert lib.og_igm(ctypes.byref(r), D3(*p), q, msg, 512) == 1
+        assert lib.og_igm(r, D3(*p), q, msg, 512) == 1
         assert tuple(q) == igm(p, params)
-        assert lib.og_dgm(ctypes.byref(r), q, out, msg, 512) == 1
+        assert lib.og_dgm(r, q, out, msg, 512) == 1
         assert tuple(out) == dgm(tuple(q), params)
         assert lib.og_forward(forward, D3(*p), D3(*pd), D3(*force), pdd, msg, 512) == 1
         assert tuple(pdd) == py_forward(p, pd, force)
@@ -94,11 +97,20 @@ def test_geometry_and_dynamics_equal_python_exactly(lib, robot):
         assert lib.og_inverse(inverse, q, D3(*pd), D3(*qdd), D3(*force), gamma, msg, 512) == 1
         assert tuple(gamma) == py_inverse(tuple(q), pd, qdd, friction_velocity=force)
         A = M3()
-        assert lib.og_mass_matrix(ctypes.byref(r), q, 1.0, A, msg, 512) == 1
+        assert lib.og_mass_matrix(r, q, 1.0, A, msg, 512) == 1
         assert tuple(tuple(row) for row in A) == mass_matrix(tuple(q), params, 1.0)
         p4, v4 = D3(*p), D3(*pd)
         assert lib.og_rk4_step(forward, D3(*force), p4, v4, 6.25e-4, msg, 512) == 1
         assert (tuple(p4), tuple(v4)) == rk4_step(p, pd, 6.25e-4, lambda a, b: py_forward(a, b, force))
+
+
+def test_the_nominal_c_robot_is_the_python_declaration(lib):
+    """og_robot_nominal (the generated constants) and the flat constructor of RobotParameters.nominal()
+    give the same bytes: every default and workspace bound reached C, in the struct's order."""
+    nominal = ctypes.create_string_buffer(lib.og_robot_size())
+    lib.og_robot_nominal(nominal)
+    assert nominal.raw == c_robot(lib, RobotParameters.nominal()).raw
+    assert lib.og_robot_size() == 8 * len(robot_value_names())  # no member the declaration lacks
 
 
 @pytest.mark.parametrize("step, max_substep", [(2.5e-3, 1.25e-3), (2.5e-3, 1e-3), (1e-3, 1.25e-3), (0.01, 1e-6),
@@ -109,12 +121,12 @@ def test_substep_count_equals_python(lib, step, max_substep):
 
 def test_unreachable_pose_and_joints_give_the_python_messages(lib):
     params = ROBOTS["perturbed"]
-    r = c_robot(params)
+    r = c_robot(lib, params)
     msg = ctypes.create_string_buffer(512)
     far = (0.0, 0.3, 0.2)
     with pytest.raises(WorkspaceError) as err:
         igm(far, params)
-    assert lib.og_igm(ctypes.byref(r), D3(*far), D3(), msg, 512) == 0
+    assert lib.og_igm(r, D3(*far), D3(), msg, 512) == 0
     assert _message(msg) == str(err.value)
     refused = 0
     for q in [(0.1, 0.1, 0.1), (0.02, 0.02, 0.02), (-0.1, 0.3, 0.3), (0.9, 0.9, 0.9), (0.05, 0.6, 0.6)]:
@@ -123,10 +135,10 @@ def test_unreachable_pose_and_joints_give_the_python_messages(lib):
             expected = dgm(q, params)
         except WorkspaceError as err:
             refused += 1
-            assert lib.og_dgm(ctypes.byref(r), D3(*q), out, msg, 512) == 0
+            assert lib.og_dgm(r, D3(*q), out, msg, 512) == 0
             assert _message(msg) == str(err)
         else:
-            assert lib.og_dgm(ctypes.byref(r), D3(*q), out, msg, 512) == 1
+            assert lib.og_dgm(r, D3(*q), out, msg, 512) == 1
             assert tuple(out) == expected
     assert refused >= 2
 
@@ -138,12 +150,9 @@ def test_parameter_checks_give_the_python_messages(lib, changes):
     fields.update(changes)
     with pytest.raises(ParameterError) as err:
         RobotParameters(**fields)
-    r = OgRobot(D3(fields["leg_length_1"], fields["leg_length_2"], fields["leg_length_3"]),
-                *(fields[n] for n in ("platform_mass", "carriage_mass", "rotor_mass", "leg_mass", "viscous_friction",
-                                      "coulomb_friction", "friction_velocity", "gravity")),
-                -0.12678, 0.07322, 0.1268, 0.3838)
+    r = c_robot(lib, fields)
     msg = ctypes.create_string_buffer(512)
-    assert lib.og_robot_check(ctypes.byref(r), msg, 512) == 0
+    assert lib.og_robot_check(r, msg, 512) == 0
     assert _message(msg) == str(err.value)
 
 

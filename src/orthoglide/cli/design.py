@@ -11,7 +11,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
+
+from orthoglide_control.sampling import PREVIEW_STEPS_RANGE, SAMPLE_TIME, SAMPLE_TIME_RANGE
 
 from .argtypes import integer, number
 
@@ -19,7 +22,7 @@ __all__ = ["add_design_parser", "run_design", "parse_envelope", "parse_coefficie
 
 _DEF = {  # defaults for help texts (delay 0); the library's DEFAULTS are authoritative
     "xi": 1.0, "omega_r": 50.0, "N": 30.0, "N1": 1, "N2": 10, "Nu": 1, "lam": 1e-9, "deg_N": 4,
-    "deg_D": 5, "D_pole": 0.6, "noise_bound": 4.5, "Te": 2.5e-3}
+    "deg_D": 5, "D_pole": 0.6, "noise_bound": 4.5, "Te": SAMPLE_TIME}
 
 
 _pole = number("--D-pole", low=-1.0, strict=True, high=1.0, open_high=True)  # a stable pole, in (-1, 1)
@@ -47,7 +50,12 @@ def parse_coefficients(text: str) -> tuple:
     return coeffs
 
 
-_MAX_HORIZON = 100  # [samples]: the largest preview_steps the controller FMUs accept
+_MAX_HORIZON = PREVIEW_STEPS_RANGE[1]  # [samples]: the largest preview_steps the controller FMUs accept
+
+
+def _short(value: float) -> str:
+    """A bound as the help writes it: ``1e-5``, ``1``."""
+    return re.sub(r"e([+-])0*(\d)", r"e\1\2", f"{value:g}")
 
 
 def add_design_parser(subparsers) -> argparse.ArgumentParser:
@@ -60,8 +68,9 @@ def add_design_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="write the design as JSON instead of a summary")
     p.add_argument("--out", metavar="FILE", help="write the output to FILE instead of stdout")
     g = p.add_argument_group("tuning (defaults: the paper's)")
-    g.add_argument("--Te", type=number("--Te", "s", low=1e-5, high=1.0),  # the controller FMUs' sample_time range
-                   help=f"sample period [s], in [1e-5, 1]; default {_DEF['Te']}")
+    low, high = SAMPLE_TIME_RANGE  # the controller FMUs' sample_time range
+    g.add_argument("--Te", type=number("--Te", "s", low=low, high=high),
+                   help=f"sample period [s], in [{_short(low)}, {_short(high)}]; default {_DEF['Te']}")
     g.add_argument("--xi", type=number("--xi", low=0.0, strict=True), help=f"CTC damping ratio ξ [-]; default {_DEF['xi']}")
     g.add_argument("--omega-r", type=number("--omega-r", low=0.0, strict=True), help=f"CTC pulsation ω_r [rad/s]; default {_DEF['omega_r']}")
     g.add_argument("--derivative-filter-n", type=number("--derivative-filter-n", low=0.0, strict=True),

@@ -19,12 +19,12 @@ from typing import Mapping
 from orchestration import ComponentSpec, Connection, SystemSpec
 from orchestration.model_descriptions import model_description
 from orchestration.parameter_types import convert_parameter
+from orthoglide_control.sampling import PREVIEW_STEPS, SAMPLE_TIME  # Te [s], as the FMUs declare it
 
 __all__ = ["Scenario", "PAPER_UNCERTAINTY", "CONTROLLER_FMUS", "TRAJECTORIES", "build_system",
            "parse_param", "ScenarioError", "STANDARD_INPUTS", "STANDARD_OUTPUTS"]
 
-SAMPLE_TIME = 2.5e-3  # Te [s]
-BASE_PREVIEW = 10  # samples of reference preview for a dependency-ordered master
+BASE_PREVIEW = PREVIEW_STEPS  # samples of reference preview for a dependency-ordered master
 CONTROLLER_FMUS = {"ctc": "CtcController.fmu", "gpc": "GpcController.fmu", "rgpc": "RgpcController.fmu"}
 TRAJECTORIES = ("triangle", "circle", "hold")
 STANDARD_INPUTS = tuple(f"{p}_{i}" for p in ("q_ref_preview", "q_meas", "qd_meas") for i in (1, 2, 3))
