@@ -5,6 +5,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
+from fmu_loop import TRAJECTORY_OUTPUTS, run_trajectory
 from orchestration import FmuComponent, FmuError
 from orthoglide_model import RobotParameters, igm
 from orthoglide_model.trajectories import make_trajectory
@@ -16,25 +17,12 @@ PREVIEW = ["q_ref_preview_1", "q_ref_preview_2", "q_ref_preview_3"]
 CURRENT = ["q_ref_1", "q_ref_2", "q_ref_3"]
 PLATFORM = ["x_ref", "y_ref", "z_ref"]
 OUTPUTS = PREVIEW + CURRENT + PLATFORM
+assert tuple(OUTPUTS) == TRAJECTORY_OUTPUTS  # the order run_trajectory reads them in
 
 
 @pytest.fixture(scope="module")
 def trajectory_fmu(fmu_dir):
     return fmu_dir / "TrajectoryGenerator.fmu"
-
-
-def run(fmu, steps, parameters=None, start_time=0.0):
-    """Outputs after initialisation and after each of ``steps`` do_steps: array (steps + 1, 9)."""
-    with FmuComponent("trajectory", fmu) as traj:
-        traj.instantiate()
-        traj.set_parameters(parameters or {})
-        traj.initialize(start_time)
-        vr = traj.value_references(OUTPUTS)
-        rows = [traj.get_real(vr)]
-        for k in range(steps):
-            traj.do_step(start_time + k * TE, TE)
-            rows.append(traj.get_real(vr))
-    return np.array(rows)
 
 
 def test_validates_without_problems(trajectory_fmu):
@@ -69,7 +57,7 @@ def test_sequence_equals_the_plain_module(trajectory_fmu, parameters):
                            (full["center_x"], full["center_y"], full["center_z"]), full["plane"],
                            full["start_delay"])
     steps = int(np.ceil(traj.end_time / TE)) + 5
-    out = run(trajectory_fmu, steps, parameters)
+    out = run_trajectory(trajectory_fmu, steps, parameters)
     expected_p = np.array([traj.position(k * TE) for k in range(steps + 1)])
     expected_q = np.array([igm(traj.position(k * TE), NOMINAL) for k in range(steps + 1)])
     expected_preview = np.array([igm(traj.position((k + P) * TE), NOMINAL) for k in range(steps + 1)])
@@ -83,27 +71,27 @@ def test_sequence_equals_the_plain_module(trajectory_fmu, parameters):
 
 def test_preview_is_the_current_reference_shifted(trajectory_fmu):
     preview_steps = 7
-    out = run(trajectory_fmu, 700, {"preview_steps": preview_steps, "max_acceleration": 5.0})
+    out = run_trajectory(trajectory_fmu, 700, {"preview_steps": preview_steps, "max_acceleration": 5.0})
     assert np.array_equal(out[:-preview_steps, 0:3], out[preview_steps:, 3:6])
     assert np.ptp(out[:, 3:6], axis=0).max() > 0.02  # the reference moved
 
 
 def test_q_ref_is_the_igm_of_the_platform_reference(trajectory_fmu):
     L = 0.3105
-    out = run(trajectory_fmu, 200, {"shape": "circle", "max_acceleration": 5.0, "leg_length": L})
+    out = run_trajectory(trajectory_fmu, 200, {"shape": "circle", "max_acceleration": 5.0, "leg_length": L})
     model = RobotParameters(leg_length_1=L, leg_length_2=L, leg_length_3=L)
     for row in out[::10]:
         assert np.allclose(row[3:6], igm(tuple(row[6:9]), model), rtol=0, atol=1e-15)
 
 
 def test_time_counts_from_the_start_time(trajectory_fmu):
-    a = run(trajectory_fmu, 100, {"max_acceleration": 5.0})
-    b = run(trajectory_fmu, 100, {"max_acceleration": 5.0}, start_time=1.25)
+    a = run_trajectory(trajectory_fmu, 100, {"max_acceleration": 5.0})
+    b = run_trajectory(trajectory_fmu, 100, {"max_acceleration": 5.0}, start_time=1.25)
     assert np.array_equal(a, b)
 
 
 def test_hold(trajectory_fmu):
-    out = run(trajectory_fmu, 20, {"shape": "hold", "center_x": 0.01, "center_y": -0.02, "center_z": 0.03})
+    out = run_trajectory(trajectory_fmu, 20, {"shape": "hold", "center_x": 0.01, "center_y": -0.02, "center_z": 0.03})
     assert np.all(out[:, 6:9] == [0.01, -0.02, 0.03])
     assert np.all(out[:, 0:3] == out[:, 3:6])
 

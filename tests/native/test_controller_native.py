@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
+from native_helpers import assert_same_interface, errors, relative_difference
+from native_helpers import twins as twin_fmus
 from orchestration import FmuComponent, FmuError
 from orthoglide_control.designs import design
 
@@ -22,7 +23,7 @@ CONTROLLERS = ("CtcController", "GpcController", "RgpcController")
 @pytest.fixture(scope="module", params=CONTROLLERS)
 def twins(request, fmu_dir, native_fmu_dir):
     """(pythonfmu FMU, native FMU) of one controller."""
-    return fmu_dir / f"{request.param}.fmu", native_fmu_dir / f"{request.param}.fmu"
+    return twin_fmus(request.param, fmu_dir, native_fmu_dir)
 
 
 def inputs(k):
@@ -54,29 +55,13 @@ def drive(fmu, steps, parameters=None, jacobi=False):
     return np.array(rows)
 
 
-def relative_difference(a, b):
-    scale = np.where(b == 0.0, 1.0, np.abs(b))
-    return float(np.max(np.abs(a - b) / scale))
-
-
-def errors(log):
-    return [line for line in log if line.startswith("[ERROR]")]
-
-
 def test_native_validates(twins):
     assert validate_fmu(str(twins[1])) == []
 
 
 def test_same_interface(twins):
-    python, native = (read_model_description(str(p)) for p in twins)
-    fields = ("name", "valueReference", "type", "causality", "variability", "initial", "start", "min", "max",
-              "unit", "description")
-    assert [[getattr(v, f) for f in fields] for v in native.modelVariables] == \
-           [[getattr(v, f) for f in fields] for v in python.modelVariables]
-    deps = [(o.variable.name, [d.name for d in o.dependencies]) for o in native.outputs]
-    assert deps == [(o.variable.name, [d.name for d in o.dependencies]) for o in python.outputs]
+    deps = assert_same_interface(*twins)
     assert deps and all(d == INPUTS for _, d in deps)  # direct feedthrough from every input
-    assert native.coSimulation.canHandleVariableCommunicationStepSize is False
 
 
 @pytest.mark.parametrize("parameters, jacobi", [

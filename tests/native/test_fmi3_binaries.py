@@ -20,7 +20,8 @@ from fmpy import read_model_description, simulate_fmu
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
-from test_fmi3_layer import HOST, compile_host, unzip
+from native_helpers import find_wine, unzip, zip_folder
+from test_fmi3_layer import HOST, compile_host
 from test_win64 import pe_exports, pe_imports
 
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
@@ -66,12 +67,8 @@ def test_dll_exports_exactly_the_fmi3_functions(native_fmi3_fmu_dir, tmp_path, m
     assert {n.lower() for n in pe_imports(dll)} <= {"kernel32.dll", "msvcrt.dll"}
 
 
-def _wine() -> str | None:
-    return shutil.which("wine64") or next((p for p in ("/usr/lib/wine/wine64",) if os.access(p, os.X_OK)), None)
-
-
 def test_dll_steps_under_wine64_like_the_linux_binary(native_fmi3_fmu_dir, tmp_path):
-    wine = _wine()
+    wine = find_wine()
     if wine is None or shutil.which(MINGW) is None:
         pytest.skip("wine64 or mingw-w64 missing: scripts/install-system-deps.sh installs them "
                     "(the DLL's exports are still checked above)")
@@ -109,14 +106,6 @@ def test_dll_steps_under_wine64_like_the_linux_binary(native_fmi3_fmu_dir, tmp_p
     assert rows_windows[-1][-1] == pytest.approx(0.5)  # time [s] after 200 steps
 
 
-def _zip(folder: Path, fmu: Path) -> Path:
-    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
-        for path in sorted(folder.rglob("*")):
-            if path.is_file():
-                archive.write(path, path.relative_to(folder).as_posix())
-    return fmu
-
-
 def test_rebuilt_from_the_build_description_with_fmpy(native_fmi3_fmu_dir, tmp_path):
     from fmpy.build import build_platform_binary
 
@@ -127,7 +116,7 @@ def test_rebuilt_from_the_build_description_with_fmpy(native_fmi3_fmu_dir, tmp_p
     (tmp_path / "cmake-build").mkdir()
     build_platform_binary(folder, build_dir=tmp_path / "cmake-build")
     assert (folder / "binaries" / "x86_64-linux" / "TrajectoryGenerator.so").is_file()
-    rebuilt = simulate_fmu(str(_zip(folder, tmp_path / "TrajectoryGenerator.fmu")))
+    rebuilt = simulate_fmu(str(zip_folder(folder, tmp_path / "TrajectoryGenerator.fmu")))
     original = simulate_fmu(str(shipped))
     # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same
     for name in original.dtype.names:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -15,25 +14,16 @@ from fmpy import read_model_description
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus.compiler import find_c_compiler
+import native_helpers
+from native_helpers import SANITIZE, run_host, unzip, value_reference
 
 HOST = Path(__file__).with_name("fmi3_host.c")
 OK, DISCARD, ERROR = 0, 2, 3
-SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g"]
-
-
-def unzip(fmu: Path, folder: Path) -> Path:
-    with zipfile.ZipFile(fmu) as archive:
-        archive.extractall(folder)
-    return folder
 
 
 def compile_host(out: Path, flags=()) -> Path:
-    import fmpy
-
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *flags, f"-I{headers}", "-o",
-                    str(out), str(HOST), "-ldl", "-lm"], check=True, capture_output=True, text=True)
-    return out
+    """This file's C host (HOST), compiled into ``out``."""
+    return native_helpers.compile_host(HOST, out, flags)
 
 
 @pytest.fixture(scope="module")
@@ -51,20 +41,11 @@ def sanitized(native_fmi3_fmu_dir, tmp_path_factory):
     return host, library, md.guid, str(folder / "resources") + os.sep, md
 
 
-def _run(host: Path, *args) -> subprocess.CompletedProcess:
-    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
-    return subprocess.run([str(host), *map(str, args)], capture_output=True, text=True, timeout=120, env=env)
-
-
-def _vr(md, name: str) -> int:
-    return next(v.valueReference for v in md.modelVariables if v.name == name)
-
-
 @pytest.fixture(scope="module")
 def misuse(sanitized):
     host, library, token, resources, md = sanitized
-    result = _run(host, "misuse", library, token, resources, _vr(md, "platform_mass"), -1.0, _vr(md, "force_1"),
-                  _vr(md, "q_1"), _vr(md, "time"))
+    result = run_host(host, "misuse", library, token, resources, value_reference(md, "platform_mass"), -1.0, value_reference(md, "force_1"),
+                  value_reference(md, "q_1"), value_reference(md, "time"))
     assert result.returncode == 0, result.stderr
     assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
     statuses, log = {}, []
@@ -156,14 +137,14 @@ def test_each_refusal_is_logged(misuse, text):
 
 def test_sanitized_plant_steps_like_the_shipped_binary(sanitized, native_fmi3_fmu_dir, tmp_path):
     host, library, token, resources, md = sanitized
-    args = ["40", "2.5e-3", f"p:{_vr(md, 'position_noise_variance')}=1e-8", f"i:{_vr(md, 'force_2')}=100.0",
-            f"i:{_vr(md, 'force_1')}=-15.0", *(f"o:{_vr(md, n)}" for n in ("q_1", "q_2", "q_meas_3", "y", "time"))]
-    sanitized_run = _run(host, "run", library, token, resources, *args)
+    args = ["40", "2.5e-3", f"p:{value_reference(md, 'position_noise_variance')}=1e-8", f"i:{value_reference(md, 'force_2')}=100.0",
+            f"i:{value_reference(md, 'force_1')}=-15.0", *(f"o:{value_reference(md, n)}" for n in ("q_1", "q_2", "q_meas_3", "y", "time"))]
+    sanitized_run = run_host(host, "run", library, token, resources, *args)
     assert sanitized_run.returncode == 0, sanitized_run.stderr
     assert "Sanitizer" not in sanitized_run.stderr and "runtime error" not in sanitized_run.stderr
     plain_host = compile_host(tmp_path / "fmi3_host")
     folder = unzip(native_fmi3_fmu_dir / "OrthoglidePlant.fmu", tmp_path / "fmu")
-    shipped = _run(plain_host, "run", folder / "binaries" / "x86_64-linux" / "OrthoglidePlant.so", token,
+    shipped = run_host(plain_host, "run", folder / "binaries" / "x86_64-linux" / "OrthoglidePlant.so", token,
                    str(folder / "resources") + os.sep, *args)
     assert shipped.returncode == 0, shipped.stderr
     rows = [list(map(float, line.split())) for line in shipped.stdout.splitlines()]

@@ -6,9 +6,7 @@ each sanitized model equal its shipped binary."""
 from __future__ import annotations
 
 import math
-import os
 import subprocess
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -16,25 +14,16 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
+import native_helpers
+from native_helpers import SANITIZE, run_host, unzip, value_reference
 
 HOST = Path(__file__).with_name("fmu_host.c")
 OK, ERROR = 0, 3
-SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g"]
-
-
-def unzip(fmu: Path, folder: Path) -> Path:
-    with zipfile.ZipFile(fmu) as archive:
-        archive.extractall(folder)
-    return folder
 
 
 def compile_host(out: Path, flags=()) -> Path:
-    import fmpy
-
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *flags, f"-I{headers}", "-o",
-                    str(out), str(HOST), "-ldl", "-lm"], check=True, capture_output=True, text=True)
-    return out
+    """This file's C host (HOST), compiled into ``out``."""
+    return native_helpers.compile_host(HOST, out, flags)
 
 
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
@@ -57,15 +46,6 @@ def sanitized(request, native_fmu_dir, tmp_path_factory):
     return host, library, md.guid, (folder / "resources").as_uri(), md
 
 
-def _run(host: Path, *args) -> subprocess.CompletedProcess:
-    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
-    return subprocess.run([str(host), *map(str, args)], capture_output=True, text=True, timeout=120, env=env)
-
-
-def _vr(md, name: str) -> int:
-    return next(v.valueReference for v in md.modelVariables if v.name == name)
-
-
 def _roles(md):
     """(fixed Real parameter with a lower bound, a value below it, a settable Real, a Real output)."""
     reals = [v for v in md.modelVariables if v.type == "Real"]
@@ -80,7 +60,7 @@ def _roles(md):
 def misuse(sanitized):
     host, library, guid, uri, md = sanitized
     bad, value, settable, output = _roles(md)
-    result = _run(host, "misuse", library, guid, uri, bad.valueReference, value, settable.valueReference,
+    result = run_host(host, "misuse", library, guid, uri, bad.valueReference, value, settable.valueReference,
                   output.valueReference)
     assert result.returncode == 0, result.stderr
     assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
@@ -177,12 +157,12 @@ def test_sanitized_model_steps_like_the_shipped_binary(sanitized, native_fmu_dir
               for v in reals if v.causality == "input"]
     outputs = [f"o:{v.valueReference}" for v in reals if v.causality == "output"]
     args = ["40", "2.5e-3", *inputs, *outputs]
-    sanitized_run = _run(host, "run", library, guid, uri, *args)
+    sanitized_run = run_host(host, "run", library, guid, uri, *args)
     assert sanitized_run.returncode == 0, sanitized_run.stdout + sanitized_run.stderr
     assert "Sanitizer" not in sanitized_run.stderr and "runtime error" not in sanitized_run.stderr
     plain_host = compile_host(tmp_path / "fmu_host")
     folder = unzip(native_fmu_dir / f"{model}.fmu", tmp_path / "fmu")
-    shipped = _run(plain_host, "run", folder / "binaries" / "linux64" / f"{model}.so", guid,
+    shipped = run_host(plain_host, "run", folder / "binaries" / "linux64" / f"{model}.so", guid,
                    (folder / "resources").as_uri(), *args)
     assert shipped.returncode == 0, shipped.stdout + shipped.stderr
     rows = [list(map(float, line.split())) for line in shipped.stdout.splitlines()]

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -17,7 +16,7 @@ from fmpy.validation import validate_fmu
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_loop import run_plant
-from test_fmi_layer import unzip
+from native_helpers import unzip, zip_folder
 
 HOLD_Y = 72.594  # [N]
 
@@ -27,14 +26,6 @@ def _forces(k: int):
 
 
 PARAMETERS = dict(seed=9, velocity_noise_variance=1e-6, leg_mass_error=0.2, load_mass=1.0, load_time=0.1)
-
-
-def _zip(folder: Path, fmu: Path) -> Path:
-    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
-        for path in sorted(folder.rglob("*")):
-            if path.is_file():
-                archive.write(path, path.relative_to(folder).as_posix())
-    return fmu
 
 
 @pytest.fixture
@@ -55,7 +46,7 @@ def test_rebuilt_with_the_documented_compiler_line(native_fmu_dir, stripped, tmp
     subprocess.run(_documented_line(sources), shell=True, cwd=sources, check=True, capture_output=True)
     (stripped / "binaries" / "linux64").mkdir(parents=True)
     shutil.move(sources / "OrthoglidePlant.so", stripped / "binaries" / "linux64" / "OrthoglidePlant.so")
-    rebuilt = _zip(stripped, tmp_path / "OrthoglidePlant.fmu")
+    rebuilt = zip_folder(stripped, tmp_path / "OrthoglidePlant.fmu")
     assert validate_fmu(str(rebuilt)) == []
     original = run_plant(native_fmu_dir / "OrthoglidePlant.fmu", PARAMETERS, _forces, 120)
     assert run_plant(rebuilt, PARAMETERS, _forces, 120) == original
@@ -68,7 +59,7 @@ def test_rebuilt_with_fmpy_build_platform_binary(native_fmu_dir, stripped, tmp_p
     (tmp_path / "cmake-build").mkdir()
     build_platform_binary(stripped, build_dir=tmp_path / "cmake-build")
     assert (stripped / "binaries" / "linux64" / "OrthoglidePlant.so").is_file()
-    rebuilt = _zip(stripped, tmp_path / "OrthoglidePlant.fmu")
+    rebuilt = zip_folder(stripped, tmp_path / "OrthoglidePlant.fmu")
     original = run_plant(native_fmu_dir / "OrthoglidePlant.fmu", PARAMETERS, _forces, 120)
     again = run_plant(rebuilt, PARAMETERS, _forces, 120)
     # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same

@@ -3,46 +3,22 @@ and the refusal of bad parameters and calls with the same messages."""
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
+from fmu_loop import run_trajectory
+from native_helpers import assert_same_interface, errors, relative_difference
+from fmu_loop import run_trajectory
+from native_helpers import twins as twin_fmus
 from orchestration import FmuComponent, FmuError
 
 TE = 2.5e-3
-OUTPUTS = ["q_ref_preview_1", "q_ref_preview_2", "q_ref_preview_3", "q_ref_1", "q_ref_2", "q_ref_3",
-           "x_ref", "y_ref", "z_ref"]
 NAME = "TrajectoryGenerator"
 
 
 @pytest.fixture(scope="module")
 def twins(fmu_dir, native_fmu_dir):
     """(pythonfmu FMU, native FMU)."""
-    return fmu_dir / f"{NAME}.fmu", native_fmu_dir / f"{NAME}.fmu"
-
-
-def run(fmu, steps, parameters=None, start_time=0.0):
-    """Outputs after initialisation and after each of ``steps`` do_steps: array (steps + 1, 9)."""
-    h = (parameters or {}).get("sample_time", TE)
-    with FmuComponent("trajectory", fmu) as traj:
-        traj.instantiate()
-        traj.set_parameters(parameters or {})
-        traj.initialize(start_time)
-        vr = traj.value_references(OUTPUTS)
-        rows = [traj.get_real(vr)]
-        for k in range(steps):
-            traj.do_step(start_time + k * h, h)
-            rows.append(traj.get_real(vr))
-    return np.array(rows)
-
-
-def relative_difference(a, b):
-    """Largest |a - b| / |b| (|a - b| where b = 0)."""
-    scale = np.where(b == 0.0, 1.0, np.abs(b))
-    return float(np.max(np.abs(a - b) / scale))
-
-
-def errors(log):
-    return [line for line in log if line.startswith("[ERROR]")]
+    return twin_fmus(NAME, fmu_dir, native_fmu_dir)
 
 
 def test_native_validates(twins):
@@ -50,15 +26,7 @@ def test_native_validates(twins):
 
 
 def test_same_interface(twins):
-    python, native = (read_model_description(str(p)) for p in twins)
-    fields = ("name", "valueReference", "type", "causality", "variability", "initial", "start", "min", "max",
-              "unit", "description")
-    assert [[getattr(v, f) for f in fields] for v in native.modelVariables] == \
-           [[getattr(v, f) for f in fields] for v in python.modelVariables]
-    assert [(o.variable.name, o.dependencies) for o in native.outputs] == \
-           [(o.variable.name, o.dependencies) for o in python.outputs]
-    assert native.coSimulation.canHandleVariableCommunicationStepSize is False
-    assert native.defaultExperiment.stepSize == python.defaultExperiment.stepSize
+    assert all(inputs == [] for _, inputs in assert_same_interface(*twins))  # no inputs: depends on none
 
 
 @pytest.mark.parametrize("parameters", [
@@ -71,15 +39,15 @@ def test_same_interface(twins):
 ])
 def test_outputs_equal_the_python_flavour_sample_by_sample(twins, parameters):
     steps = 750  # beyond the end of the slowest figure here (1.875 s at 1 m/s2 ... 0.72 s): rest, motion, rest
-    python, native = (run(fmu, steps, parameters) for fmu in twins)
+    python, native = (run_trajectory(fmu, steps, parameters) for fmu in twins)
     assert relative_difference(native, python) <= 1e-12
     if parameters.get("shape") != "hold":  # the reference moved: the comparison covers the motion
         assert np.ptp(python[:, 3:6], axis=0).max() > 0.01
 
 
 def test_start_time_shifts_nothing(twins):
-    a = run(twins[1], 50, {"max_acceleration": 5.0})
-    b = run(twins[1], 50, {"max_acceleration": 5.0}, start_time=1.25)
+    a = run_trajectory(twins[1], 50, {"max_acceleration": 5.0})
+    b = run_trajectory(twins[1], 50, {"max_acceleration": 5.0}, start_time=1.25)
     assert np.array_equal(a, b)
 
 

@@ -16,7 +16,8 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
-from test_fmi_layer import HOST, compile_host, unzip
+from native_helpers import find_wine, unzip
+from test_fmi_layer import HOST, compile_host
 
 FMI2_FUNCTIONS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
@@ -128,12 +129,8 @@ def test_dll_exports_exactly_the_fmi2_functions(native_fmu_dir, tmp_path, model)
     assert names == FMI2_FUNCTIONS
 
 
-def _wine() -> str | None:
-    return shutil.which("wine64") or next((p for p in ("/usr/lib/wine/wine64",) if os.access(p, os.X_OK)), None)
-
-
 def test_dll_steps_under_wine64_like_the_linux64_binary(plant, tmp_path):
-    wine = _wine()
+    wine = find_wine()
     if wine is None or shutil.which(MINGW) is None:
         pytest.skip("wine64 or mingw-w64 missing: scripts/install-system-deps.sh installs them "
                     "(the DLL's exports are still checked above)")
