@@ -5,9 +5,9 @@ model or controller packages, so a foreign FMU is driven exactly like ours.
 """
 
 from .component import FmuComponent, FmuError
-from .master import EXCHANGES, Master, SimulationResult, simulate
+from .master import EXCHANGES, Master, simulate
 from .pool import ComponentPool
-from .results import write_result
+from .results import SimulationResult, write_result
 from .system import ComponentSpec, Connection, SpecError, SystemSpec
 
 __all__ = ["FmuComponent", "FmuError", "ComponentPool", "Master", "SimulationResult", "simulate", "EXCHANGES",

@@ -88,6 +88,17 @@ class CLoop:
 
     ``first`` and ``plan`` are the operations ``(kind, component, value references, cache slots)``
     of the first and of every later communication point; ``components`` the step order.
+
+    Parameters
+    ----------
+    library : ctypes.CDLL
+        The compiled loop (``c/plan_loop.c``).
+    first, plan : sequence of tuple
+        Operations of the first and of every later communication point.
+    components : sequence of FmuComponent
+        The instantiated components, in step order.
+    width : int
+        Number of cached output values (slots).
     """
 
     def __init__(self, library: CDLL, first: Sequence[tuple], plan: Sequence[tuple], components: Sequence, width: int):
@@ -116,7 +127,21 @@ class CLoop:
 
     def run(self, rows, t0: float, h: float, k_from: int, k_to: int, steps: int) -> int:
         """Steps ``k_from``..``k_to`` into ``rows`` (a C-contiguous float64 array of steps + 1 rows);
-        returns the rows recorded. Raises the FmuError of the failed call, as the Python loop does."""
+        returns the rows recorded. Raises the FmuError of the failed call, as the Python loop does.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            Result rows to fill [per column], shape (steps + 1, columns), C-contiguous float64.
+        t0 : float
+            Start time [s].
+        h : float
+            Communication step [s].
+        k_from, k_to : int
+            First and last step index.
+        steps : int
+            Number of steps of the whole run.
+        """
         status = self.library.plan_run(self.first, self.n_first, self.plan, self.n_plan, self.step_versions,
                                        self.step_functions, self.instances, len(self.components), self.cache, self.width,
                                        rows.ctypes.data, t0, h, k_from, k_to, steps, self.result)

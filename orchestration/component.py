@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
+from fmpy.fmi3 import FMU3Slave
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
@@ -22,14 +22,14 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
-from ctypes import byref, c_double, c_uint, c_void_p, cdll
+from ctypes import c_void_p, cdll
 from ctypes.util import find_library
-from typing import Callable
 
 from . import extraction
 from .model_descriptions import model_description
 from .parameter_types import convert_parameter
 from .prototypes import memoized
+from .raw_access import RawAccess
 
 __all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
 
@@ -55,7 +55,21 @@ _libc.calloc.restype = c_void_p
 
 
 class FmuError(RuntimeError):
-    """An FMI call failed or an FMU is unusable; the message names component, call and time."""
+    """An FMI call failed or an FMU is unusable; the message names component, call and time.
+
+    Parameters
+    ----------
+    component : str
+        Name of the component.
+    call : str
+        The FMI call that failed (or ``"load"``).
+    time : float or None
+        Simulation time of the failure [s], None before the experiment.
+    detail : str
+        What went wrong.
+    log : sequence of str
+        The FMU's log; its last 8 lines join the message.
+    """
 
     def __init__(self, component: str, call: str, time: float | None, detail: str, log: Sequence[str] = ()):
         where = f" at t = {time:.6g} s" if time is not None else ""
@@ -67,7 +81,7 @@ class FmuError(RuntimeError):
         self.log = list(log)
 
 
-class FmuComponent:
+class FmuComponent(RawAccess):
     """An FMI 2.0 or FMI 3.0 co-simulation FMU instantiated under ``name``.
 
     Parameters
@@ -116,7 +130,13 @@ class FmuComponent:
 
     # -- variables -----------------------------------------------------------------------------
     def variable(self, name: str):
-        """The FMPy ScalarVariable of ``name``; KeyError lists the available names."""
+        """The FMPy ScalarVariable of ``name``; KeyError lists the available names.
+
+        Parameters
+        ----------
+        name : str
+            Variable name.
+        """
         try:
             return self.variables[name]
         except KeyError:
@@ -124,9 +144,23 @@ class FmuComponent:
             raise KeyError(f"{self.name}: no variable {name!r} in {self.path.name}; available: {names}") from None
 
     def value_references(self, names: Iterable[str]) -> list[int]:
+        """Value references of the variables ``names``, in order.
+
+        Parameters
+        ----------
+        names : iterable of str
+            Variable names.
+        """
         return [self.variable(n).valueReference for n in names]
 
     def names_with(self, causality: str) -> list[str]:
+        """Names of the variables of causality ``causality``, in modelDescription order.
+
+        Parameters
+        ----------
+        causality : str
+            ``"input"``, ``"output"``, ``"parameter"``, ...
+        """
         return [v.name for v in self.model_description.modelVariables if v.causality == causality]
 
     def output_dependencies(self) -> dict[str, list[str] | None]:
@@ -166,6 +200,13 @@ class FmuComponent:
             raise FmuError(self.name, call, self.time, repr(err), self.log) from err
 
     def instantiate(self, logging_on: bool = True) -> None:
+        """Instantiate the FMU (fmi2Instantiate / fmi3InstantiateCoSimulation), not visible.
+
+        Parameters
+        ----------
+        logging_on : bool
+            Ask the FMU to log (its messages go to :attr:`log`).
+        """
         if not self._loaded:
             raise FmuError(self.name, self._calls["instantiate"], self.time, "the component is closed")
         if self.fmi_major == 3:
@@ -177,12 +218,26 @@ class FmuComponent:
         self._instantiated = True
 
     def set_parameters(self, values: Mapping[str, object]) -> None:
-        """Set start values by name; the Python type must fit the variable's FMI type."""
+        """Set start values by name; the Python type must fit the variable's FMI type.
+
+        Parameters
+        ----------
+        values : mapping of str to object
+            Variable name -> value.
+        """
         for name, value in values.items():
             self.set_value(name, value)
 
     def set_value(self, name: str, value: object) -> None:
-        """Set one start value, converted to the variable's FMI type (:mod:`.parameter_types`)."""
+        """Set one start value, converted to the variable's FMI type (:mod:`.parameter_types`).
+
+        Parameters
+        ----------
+        name : str
+            Variable name.
+        value : object
+            Start value, in the variable's unit; converted to its FMI type.
+        """
         var = self.variable(name)
         vr = [var.valueReference]
         value = convert_parameter(f"{self.name}.{name}", value, var.type)
@@ -200,11 +255,26 @@ class FmuComponent:
             self._call(f"{calls['set_string']}({name})", self._slave.setString, vr, [value])
 
     def check_parameters(self, values: Mapping[str, object]) -> dict:
-        """``values`` converted to their variables' FMI types, without any FMI call (before instantiation)."""
+        """``values`` converted to their variables' FMI types, without any FMI call (before instantiation).
+
+        Parameters
+        ----------
+        values : mapping of str to object
+            Variable name -> value.
+        """
         return {name: convert_parameter(f"{self.name}.{name}", value, self.variable(name).type)
                 for name, value in values.items()}
 
     def initialize(self, start_time: float, stop_time: float | None = None) -> None:
+        """Set up the experiment and pass Initialization Mode; an error the FMU logged there raises.
+
+        Parameters
+        ----------
+        start_time : float
+            Start of the experiment [s].
+        stop_time : float or None
+            End of the experiment [s], or None if open.
+        """
         self.time = start_time
         if self.fmi_major == 3:  # FMI 3: the experiment is passed on entering Initialization Mode
             self._call("fmi3EnterInitializationMode", self._slave.enterInitializationMode, None, start_time,
@@ -222,18 +292,43 @@ class FmuComponent:
                            "the FMU logged errors during initialisation", self.log)
 
     def get_real(self, vrs: Sequence[int]) -> list[float]:
+        """The real values of the value references ``vrs``.
+
+        Parameters
+        ----------
+        vrs : sequence of int
+            Value references.
+        """
         getter = self._slave.getFloat64 if self.fmi_major == 3 else self._slave.getReal
         return self._call(self._calls["get_real"], getter, vrs)
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> None:
+        """Set the real values of the value references ``vrs``.
+
+        Parameters
+        ----------
+        vrs : sequence of int
+            Value references.
+        values : sequence of float
+            The values, each in its variable's unit [per variable].
+        """
         setter = self._slave.setFloat64 if self.fmi_major == 3 else self._slave.setReal
         self._call(self._calls["set_real"], setter, vrs, values)
 
     def do_step(self, time: float, step_size: float) -> None:
+        """One fmi2DoStep / fmi3DoStep from ``time`` over ``step_size``.
+
+        Parameters
+        ----------
+        time : float
+            Current communication point [s].
+        step_size : float
+            Communication step [s].
+        """
         self.time = time
         self._call(self._calls["do_step"], self._slave.doStep, time, step_size)
 
-    # -- hot path: preallocated buffers and the raw FMI functions (after instantiate) -------------
+    # -- hot path (RawAccess): the raw FMI functions, after instantiate -------------------------
     def _raw(self, name: str):
         if not self._instantiated:
             raise FmuError(self.name, name, self.time, "the FMU is not instantiated")
@@ -243,62 +338,11 @@ class FmuComponent:
         label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else str(status)
         raise FmuError(self.name, call, self.time, f"{call} returned {label}", self.log)
 
-    def real_reader(self, vrs: Sequence[int]) -> Callable[[], list[float]]:
-        """A function returning the real values of ``vrs`` (one fmi2GetReal / fmi3GetFloat64 call,
-        reused buffers)."""
-        call = self._calls["get_real"]
-        function, component = self._raw(call)
-        n = len(vrs)
-        refs, values = (c_uint * n)(*vrs), (c_double * n)()
-        counts = (n, n) if self.fmi_major == 3 else (n,)  # FMI 3 passes nValueReferences and nValues
-
-        def read() -> list[float]:
-            status = function(component, refs, counts[0], values, *counts[1:])
-            if status > 1:
-                self._status(call, status)
-            return values[:]
-        return read
-
-    def real_writer(self, vrs: Sequence[int]) -> Callable[[Sequence[float]], None]:
-        """A function setting the real values of ``vrs`` (one fmi2SetReal / fmi3SetFloat64 call,
-        reused buffers)."""
-        call = self._calls["set_real"]
-        function, component = self._raw(call)
-        n = len(vrs)
-        refs, values = (c_uint * n)(*vrs), (c_double * n)()
-        counts = (n, n) if self.fmi_major == 3 else (n,)
-
-        def write(new: Sequence[float]) -> None:
-            values[:] = new
-            status = function(component, refs, counts[0], values, *counts[1:])
-            if status > 1:
-                self._status(call, status)
-        return write
-
-    def stepper(self) -> Callable[[float, float], None]:
-        """A function doing one fmi2DoStep / fmi3DoStep(t, h) (time kept for error messages)."""
-        call = self._calls["do_step"]
-        function, component = self._raw(call)
-        if self.fmi_major == 2:
-            def step(time: float, step_size: float) -> None:
-                self.time = time
-                status = function(component, time, step_size, 1)
-                if status > 1:
-                    self._status(call, status)
-            return step
-        event, terminate, early, last = fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()
-        outputs = (byref(event), byref(terminate), byref(early), byref(last))
-
-        def step3(time: float, step_size: float) -> None:
-            self.time = time
-            status = function(component, time, step_size, True, *outputs)
-            if status > 1:
-                self._status(call, status)
-            if terminate.value:  # the FMU asks to end the simulation (FMI 3.0 fmi3DoStep)
-                raise FmuError(self.name, call, time, "the FMU set terminateSimulation", self.log)
-        return step3
+    def _fail(self, call: str, time: float, detail: str) -> None:
+        raise FmuError(self.name, call, time, detail, self.log)
 
     def reset(self) -> None:
+        """Reset the instance (fmi2Reset / fmi3Reset) to the state after instantiation."""
         self._call(self._calls["reset"], self._slave.reset)
         self._initialized = False
 

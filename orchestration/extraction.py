@@ -113,7 +113,15 @@ def extract(path: Path, reuse: bool) -> str:
 
     A single use goes to :func:`unzip_root` (removed when the component closes); a reused copy to
     the system's temporary folder, since a worker that is killed leaves it behind and memory is not
-    the place for that."""
+    the place for that.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The ``.fmu`` file.
+    reuse : bool
+        Share one copy per file version in this process.
+    """
     if not reuse:
         return _unzip(path, unzip_root())
     stat = path.stat()
@@ -125,6 +133,12 @@ def extract(path: Path, reuse: bool) -> str:
 
 def remove(unzip_dir: str) -> None:
     """Remove a single-use extraction (:func:`extract` without ``reuse``) and its ``resources/``
-    entry in ``sys.path`` (:func:`_forget_resources`); never raises."""
+    entry in ``sys.path`` (:func:`_forget_resources`); never raises.
+
+    Parameters
+    ----------
+    unzip_dir : str
+        Folder returned by :func:`extract`.
+    """
     _forget_resources(unzip_dir)
     shutil.rmtree(unzip_dir, ignore_errors=True)

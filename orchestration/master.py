@@ -24,8 +24,8 @@ rows recorded so far are kept in the result together with the error.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Callable, Optional
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -33,44 +33,14 @@ from .c_loop import CHUNK_STEPS, MAX_VALUES, CLoop, c_loop_library
 from .component import REAL_TYPES, FmuComponent, FmuError
 from .interrupts import deferred_interrupt
 from .pool import ComponentPool
-from .results import Recorder, write_result
+from .results import Recorder, SimulationResult
 from .system import SpecError, SystemSpec
 
-__all__ = ["Master", "SimulationResult", "simulate", "EXCHANGES", "LOOPS"]
+__all__ = ["Master", "simulate", "EXCHANGES", "LOOPS"]
 
 EXCHANGES = ("ordered", "jacobi")
 LOOPS = ("auto", "c", "python")
 Progress = Callable[[int, int], None]
-
-
-@dataclass
-class SimulationResult:
-    """Recorded rows (``time`` first), the unit of each column and, for a failed run, the error."""
-
-    columns: list[str]
-    data: np.ndarray
-    units: dict[str, Optional[str]]
-    order: list[str]
-    exchange: str
-    step_size: float
-    error: Optional[BaseException] = None
-    warnings: list[str] = field(default_factory=list)
-    loop: Optional[str] = None  # "c" or "python": which loop ran the steps (None: none ran)
-
-    @property
-    def ok(self) -> bool:
-        return self.error is None
-
-    def column(self, name: str) -> np.ndarray:
-        return self.data[:, self.columns.index(name)]
-
-    def write(self, path, sidecar: dict | None = None):
-        """Write the CSV and its JSON side-car (units, exchange, step, error, plus ``sidecar``)."""
-        meta = {"units": self.units, "exchange": self.exchange, "step_size_s": self.step_size, "loop": self.loop,
-                "order": self.order, "rows": int(len(self.data)), "warnings": self.warnings,
-                "error": None if self.error is None else str(self.error)}
-        meta.update(sidecar or {})
-        return write_result(path, self.columns, self.data, meta)
 
 
 @dataclass
@@ -223,7 +193,17 @@ class Master:
 
     # -- run -----------------------------------------------------------------------------------
     def run(self, stop_time: float, start_time: float = 0.0, progress: Progress | None = None) -> SimulationResult:
-        """Simulate from ``start_time`` to ``stop_time`` [s]; never raises for an FMU failure."""
+        """Simulate from ``start_time`` to ``stop_time`` [s]; never raises for an FMU failure.
+
+        Parameters
+        ----------
+        stop_time : float
+            End of the run [s].
+        start_time : float
+            Start of the run [s].
+        progress : callable or None
+            ``progress(step, steps)`` after each step.
+        """
         h = self.step_size
         span = stop_time - start_time
         steps = round(span / h)
@@ -363,5 +343,21 @@ class Master:
 
 def simulate(spec: SystemSpec, stop_time: float, step_size: float, start_time: float = 0.0,
              exchange: str = "ordered", progress: Progress | None = None) -> SimulationResult:
-    """Convenience wrapper: ``Master(spec, step_size, exchange).run(stop_time, start_time)``."""
+    """Convenience wrapper: ``Master(spec, step_size, exchange).run(stop_time, start_time)``.
+
+    Parameters
+    ----------
+    spec : SystemSpec
+        Components and connections.
+    stop_time : float
+        End of the run [s].
+    step_size : float
+        Communication step [s].
+    start_time : float
+        Start of the run [s].
+    exchange : str
+        ``"ordered"`` or ``"jacobi"``.
+    progress : callable or None
+        ``progress(step, steps)`` after each step.
+    """
     return Master(spec, step_size, exchange).run(stop_time, start_time, progress)

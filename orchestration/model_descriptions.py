@@ -18,7 +18,13 @@ __all__ = ["model_description"]
 
 
 def model_description(path: str | Path):
-    """FMPy's ``ModelDescription`` of the FMU at ``path`` (parsed once per file version)."""
+    """FMPy's ``ModelDescription`` of the FMU at ``path`` (parsed once per file version).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``.fmu`` file.
+    """
     resolved = Path(path).resolve()
     stat = resolved.stat()
     return _read(str(resolved), stat.st_size, stat.st_mtime_ns)

@@ -47,7 +47,15 @@ class ComponentPool:
         return name, stat.st_dev, stat.st_ino, stat.st_size, stat.st_mtime_ns
 
     def acquire(self, name: str, path: str | Path) -> FmuComponent:
-        """A loaded, not instantiated component of the FMU at ``path`` named ``name``."""
+        """A loaded, not instantiated component of the FMU at ``path`` named ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Instance name.
+        path : str or pathlib.Path
+            The ``.fmu`` file.
+        """
         if not Path(path).is_file():
             return FmuComponent(name, path, reuse_extraction=True)  # raises the FmuError that names it
         key = self._key(name, path)
@@ -63,7 +71,15 @@ class ComponentPool:
 
     def give_back(self, component: FmuComponent, reusable: bool = True) -> None:
         """End ``component``'s run: free its instance and keep it for the next run, or, if not
-        ``reusable`` (its run failed, or its file changed), close it."""
+        ``reusable`` (its run failed, or its file changed), close it.
+
+        Parameters
+        ----------
+        component : FmuComponent
+            A component of :meth:`acquire`.
+        reusable : bool
+            Keep it for a later :meth:`acquire` (False after a failure: it is closed).
+        """
         key = self._keys.get(id(component))
         try:
             unchanged = key is not None and self._key(component.name, component.path) == key

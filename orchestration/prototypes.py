@@ -15,7 +15,13 @@ __all__ = ["memoized"]
 
 def memoized(fmpy_class: type) -> type:
     """A subclass of ``fmpy_class`` (``FMU2Slave``, ``FMU3Slave``) whose libraries get the
-    prototypes FMPy derived for the first one loaded in this process."""
+    prototypes FMPy derived for the first one loaded in this process.
+
+    Parameters
+    ----------
+    fmpy_class : type
+        FMPy's ``FMU2Slave`` or ``FMU3Slave``.
+    """
 
     class Memoized(fmpy_class):
         _prototypes: dict | None = None  # FMI function name -> (argnames, argtypes, restype)

@@ -20,7 +20,17 @@ class SpecError(ValueError):
 
 @dataclass(frozen=True)
 class ComponentSpec:
-    """One FMU instance: its name (column prefix), the FMU file and parameter start values."""
+    """One FMU instance: its name (column prefix), the FMU file and parameter start values.
+
+    Parameters
+    ----------
+    name : str
+        Instance name (prefix of its result columns).
+    path : str
+        The ``.fmu`` file.
+    parameters : mapping of str to object
+        Parameter start values by name.
+    """
 
     name: str
     path: str
@@ -49,7 +59,15 @@ def _component(index: int, entry) -> ComponentSpec:
 
 @dataclass(frozen=True)
 class Connection:
-    """``src_component.src_variable -> dst_component.dst_variable``."""
+    """``src_component.src_variable -> dst_component.dst_variable``.
+
+    Parameters
+    ----------
+    src_component, src_variable : str
+        Output of the source component.
+    dst_component, dst_variable : str
+        Input of the destination component.
+    """
 
     src_component: str
     src_variable: str
@@ -58,7 +76,13 @@ class Connection:
 
     @classmethod
     def parse(cls, text: str) -> "Connection":
-        """Parse ``"plant.q_meas_1 -> controller.q_meas_1"``."""
+        """Parse ``"plant.q_meas_1 -> controller.q_meas_1"``.
+
+        Parameters
+        ----------
+        text : str
+            ``"a.x -> b.y"``.
+        """
         parts = [p.strip() for p in text.split("->")]
         if len(parts) != 2 or not all("." in p for p in parts):
             raise SpecError(f"connection {text!r} must read 'component.variable -> component.variable'")
@@ -71,7 +95,15 @@ class Connection:
 
 @dataclass(frozen=True)
 class SystemSpec:
-    """Components and connections of one co-simulation."""
+    """Components and connections of one co-simulation.
+
+    Parameters
+    ----------
+    components : tuple of ComponentSpec
+        The FMU instances.
+    connections : tuple of Connection
+        Output -> input connections.
+    """
 
     components: tuple[ComponentSpec, ...]
     connections: tuple[Connection, ...]
@@ -94,12 +126,20 @@ class SystemSpec:
             targets.add(target)
 
     def component(self, name: str) -> ComponentSpec:
+        """The component named ``name``; KeyError lists the names.
+
+        Parameters
+        ----------
+        name : str
+            Component name.
+        """
         for c in self.components:
             if c.name == name:
                 return c
         raise KeyError(f"no component {name!r}")
 
     def to_dict(self) -> dict:
+        """The JSON form (inverse of :meth:`from_dict`)."""
         return {
             "components": [{"name": c.name, "path": str(c.path), "parameters": dict(c.parameters)}
                            for c in self.components],
@@ -108,7 +148,13 @@ class SystemSpec:
 
     @classmethod
     def from_dict(cls, data: Mapping) -> "SystemSpec":
-        """Build from the JSON form; a malformed entry is a :class:`SpecError` naming it."""
+        """Build from the JSON form; a malformed entry is a :class:`SpecError` naming it.
+
+        Parameters
+        ----------
+        data : mapping
+            The JSON form: ``components`` (name, path, parameters) and ``connections``.
+        """
         expected = "expected 'components' (name, path, parameters) and 'connections' ('a.x -> b.y')"
         if not isinstance(data, Mapping):
             raise SpecError(f"system description must be a JSON object, found {type(data).__name__}; {expected}")
@@ -125,6 +171,13 @@ class SystemSpec:
 
     @classmethod
     def load(cls, path: str | Path) -> "SystemSpec":
+        """Read a system description JSON file (:meth:`from_dict`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The JSON file.
+        """
         try:
             return cls.from_dict(json.loads(Path(path).read_text()))
         except json.JSONDecodeError as err:

@@ -7,7 +7,7 @@ import pytest
 
 MODULES = [
     "orthoglide_model.parameters", "orthoglide_model.geometry", "orthoglide_model.kinematics",
-    "orthoglide_model.dynamics", "orthoglide_model.trajectories", "orthoglide_model.plant",
+    "orthoglide_model.dynamics", "orthoglide_model.trajectories", "orthoglide_model.timing", "orthoglide_model.plant",
     "orthoglide_control.rst", "orthoglide_control.ctc", "orthoglide_control.gpc",
     "orthoglide_control.computed_torque", "orthoglide_control.frequency", "orthoglide.analysis.metrics",
     "orthoglide.analysis.force_metrics", "orthoglide.analysis.load_step",

@@ -60,25 +60,65 @@ def _parts(rst, delay, A, B):
 
 
 def characteristic_polynomial(rst: RstController, delay: int = 0, A=None, B=None) -> np.ndarray:
-    """``P_c = Δ A S + z^-(1+delay) B R`` in ascending powers of z⁻¹."""
+    """``P_c = Δ A S + z^-(1+delay) B R`` in ascending powers of z⁻¹.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     das, zbr, _ = _parts(rst, delay, A, B)
     return np.trim_zeros(_add(das, zbr), "b")
 
 
 def closed_loop_poles(rst: RstController, delay: int = 0, A=None, B=None) -> np.ndarray:
-    """Closed-loop poles in the z plane (roots of ``z^n P_c(z⁻¹)``), sorted by decreasing |z|."""
+    """Closed-loop poles in the z plane (roots of ``z^n P_c(z⁻¹)``), sorted by decreasing |z|.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     poles = np.roots(characteristic_polynomial(rst, delay, A, B))
     return poles[np.argsort(-np.abs(poles))]
 
 
 def is_stable(rst: RstController, delay: int = 0, A=None, B=None) -> bool:
-    """True if every closed-loop pole satisfies ``|z| < 1 - STABILITY_TOLERANCE``."""
+    """True if every closed-loop pole satisfies ``|z| < 1 - STABILITY_TOLERANCE``.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     poles = closed_loop_poles(rst, delay, A, B)
     return bool(np.all(np.abs(poles) < 1.0 - STABILITY_TOLERANCE))
 
 
 def check_stable(rst: RstController, delay: int = 0, A=None, B=None) -> RstController:
-    """Return ``rst`` or raise :class:`UnstableDesignError` naming the largest pole."""
+    """Return ``rst`` or raise :class:`UnstableDesignError` naming the largest pole.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     poles = closed_loop_poles(rst, delay, A, B)
     if not np.all(np.abs(poles) < 1.0 - STABILITY_TOLERANCE):
         p = poles[0]
@@ -94,13 +134,35 @@ def _tf(num, den, Te):
 
 
 def open_loop(rst: RstController, delay: int = 0, A=None, B=None) -> control.TransferFunction:
-    """Open loop ``L = z^-(1+delay) B R / (Δ A S)`` as a discrete python-control system (dt = Te)."""
+    """Open loop ``L = z^-(1+delay) B R / (Δ A S)`` as a discrete python-control system (dt = Te).
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     das, zbr, _ = _parts(rst, delay, A, B)
     return _tf(zbr, das, rst.Te)
 
 
 def closed_loop(rst: RstController, which: str, delay: int = 0, A=None, B=None) -> control.TransferFunction:
-    """Closed-loop transfer ``which`` in {"y/d", "y/b", "u/b", "y/r"} (dt = Te, T_lead ignored for y/r)."""
+    """Closed-loop transfer ``which`` in {"y/d", "y/b", "u/b", "y/r"} (dt = Te, T_lead ignored for y/r).
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    which : str
+        ``"y/d"``, ``"y/b"``, ``"u/b"`` or ``"y/r"``.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     das, zbr, ar = _parts(rst, delay, A, B)
     pc = _add(das, zbr)
     if which == "y/r":
@@ -115,7 +177,21 @@ def closed_loop(rst: RstController, which: str, delay: int = 0, A=None, B=None) 
 
 def frequency_response(rst: RstController, which: str, omega: np.ndarray, delay: int = 0,
                        A=None, B=None) -> np.ndarray:
-    """Complex response of :func:`closed_loop` at pulsations ``omega`` [rad/s] (< π/Te)."""
+    """Complex response of :func:`closed_loop` at pulsations ``omega`` [rad/s] (< π/Te).
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    which : str
+        ``"y/d"``, ``"y/b"``, ``"u/b"`` or ``"y/r"``.
+    omega : array_like
+        Pulsations [rad/s], below π/Te.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     return np.asarray(closed_loop(rst, which, delay, A, B)(np.exp(1j * np.asarray(omega) * rst.Te)))
 
 
@@ -124,27 +200,77 @@ def _grid(rst, n=2000):
 
 
 def sensitivity_peak(rst: RstController, delay: int = 0, A=None, B=None) -> float:
-    """``max_ω |y/d|`` (modulus margin = 1 / this) [-]."""
+    """``max_ω |y/d|`` (modulus margin = 1 / this) [-].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     return float(np.max(np.abs(frequency_response(rst, "y/d", _grid(rst), delay, A, B))))
 
 
 def complementary_peak(rst: RstController, delay: int = 0, A=None, B=None) -> float:
-    """``max_ω |y/b|``: peak of the complementary sensitivity [-]."""
+    """``max_ω |y/b|``: peak of the complementary sensitivity [-].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     return float(np.max(np.abs(frequency_response(rst, "y/b", _grid(rst), delay, A, B))))
 
 
 def noise_to_control_nyquist(rst: RstController, delay: int = 0, A=None, B=None) -> float:
-    """``|u/b|`` at the Nyquist pulsation π/Te [(m/s²)/m]."""
+    """``|u/b|`` at the Nyquist pulsation π/Te [m/s² per m].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     return float(abs(frequency_response(rst, "u/b", [np.pi / rst.Te], delay, A, B)[0]))
 
 
 def noise_to_control_peak(rst: RstController, delay: int = 0, A=None, B=None) -> float:
-    """``max_ω |u/b|`` [(m/s²)/m]."""
+    """``max_ω |u/b|`` [m/s² per m].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     return float(np.max(np.abs(frequency_response(rst, "u/b", _grid(rst), delay, A, B))))
 
 
 def margins(rst: RstController, delay: int = 0, A=None, B=None) -> dict:
-    """Gain margin [-] and [dB], phase margin [deg], crossover pulsations [rad/s] of L."""
+    """Gain margin [-] and [dB], phase margin [deg], crossover pulsations [rad/s] of L.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    """
     gm, pm, _, wpc, wgc, _ = control.stability_margins(open_loop(rst, delay, A, B))
     gm_db = float(20 * np.log10(gm)) if np.isfinite(gm) and gm > 0 else float("inf")
     return {"gain_margin": float(gm), "gain_margin_db": gm_db, "phase_margin_deg": float(pm),
@@ -152,7 +278,19 @@ def margins(rst: RstController, delay: int = 0, A=None, B=None) -> dict:
 
 
 def bode_data(rst: RstController, delay: int = 0, A=None, B=None, omega=None):
-    """Bode data of the open loop: (omega [rad/s], magnitude [-], phase [rad])."""
+    """Bode data of the open loop: (omega [rad/s], magnitude [-], phase [rad]).
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    omega : array_like or None
+        Pulsations [rad/s]; None: 400 log-spaced up to π/Te.
+    """
     if omega is None:
         omega = np.logspace(-1, np.log10(np.pi / rst.Te), 400)
     resp = open_loop(rst, delay, A, B).frequency_response(omega)
@@ -165,6 +303,19 @@ def load_step_settling_time(rst: RstController, delay: int = 0, A=None, B=None, 
 
     Response of ``y/w_d = z^-(1+delay) B S Δ / P_c`` to a unit step; returns the first time
     after which ``|y| <= tol · max |y|`` for the rest of ``horizon`` [s].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    tol : float
+        Settling band, a fraction of the peak [1].
+    horizon : float
+        Length of the simulated response [s].
     """
     from scipy.signal import lfilter
     das, zbr, _ = _parts(rst, delay, A, B)
@@ -182,7 +333,7 @@ class LoopAnalysis:
     Attributes
     ----------
     poles : ndarray
-        Closed-loop poles (z plane), decreasing |z|.
+        Closed-loop poles (z plane) [1], decreasing |z|.
     max_pole_modulus : float
         max |z| [-]; stable iff < 1.
     stable : bool
@@ -191,11 +342,13 @@ class LoopAnalysis:
     sensitivity_peak, complementary_peak : float
         max |y/d|, max |y/b| [-].
     noise_to_control_nyquist, noise_to_control_peak : float
-        |u/b| at π/Te and its maximum [(m/s²)/m].
+        |u/b| at π/Te and its maximum [m/s² per m].
     load_step_settling_time : float
         5 % settling time of y after a step on w [s].
     delay : int
         Extra loop delay [samples].
+    bode : tuple
+        Open-loop Bode data of :func:`bode_data`, (omega [rad/s], magnitude [-], phase [rad]).
     """
 
     poles: np.ndarray
@@ -222,7 +375,17 @@ class LoopAnalysis:
 
 
 def analyse(rst: RstController, A=None, B=None, delay: int = 0) -> LoopAnalysis:
-    """Analyse ``rst`` on the plant (A, B) (default: ZOH double integrator) with ``delay`` extra samples."""
+    """Analyse ``rst`` on the plant (A, B) (default: ZOH double integrator) with ``delay`` extra samples.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    A, B : array_like or None
+        Plant polynomials, A [1] and B [s²] in ascending z⁻¹; None: the ZOH double integrator at ``rst.Te``.
+    delay : int
+        Extra loop delay of the host [samples].
+    """
     poles = closed_loop_poles(rst, delay, A, B)
     stable = bool(np.all(np.abs(poles) < 1.0 - STABILITY_TOLERANCE))
     return LoopAnalysis(poles=poles, max_pole_modulus=float(np.max(np.abs(poles))), stable=stable,

@@ -64,12 +64,20 @@ class ComputedTorqueController:
 
     @property
     def started(self) -> bool:
+        """Whether :meth:`start` has filled the reference FIFO."""
         return self._started
 
     def start(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> None:
         """Fill the histories at rest: y = q_meas(t0) [m], every reference slot = r(t0+P) [m].
 
         Trajectories start at rest after a delay of at least P samples, so r(t0..t0+P) are equal.
+
+        Parameters
+        ----------
+        q_meas : sequence of 3 float
+            Measured actuator positions [m].
+        r_newest : sequence of 3 float
+            Newest joint reference r(t + P) [m].
         """
         for axis, y, r in zip(self._axes, q_meas, r_newest):
             axis.reset(y, r)
@@ -81,6 +89,13 @@ class ComputedTorqueController:
         Before the first :meth:`commit` the law is evaluated on histories at rest at the current
         inputs, without keeping them: the histories start at the first committed sample, whenever
         (and however often) a host reads the output before it.
+
+        Parameters
+        ----------
+        q_meas : sequence of 3 float
+            Measured actuator positions [m].
+        r_newest : sequence of 3 float
+            Newest joint reference r(t + P) [m].
         """
         if not self._started:
             a = [RstFilter(self.rst, self.preview_steps) for _ in range(3)]
@@ -92,7 +107,17 @@ class ComputedTorqueController:
                 a[2].output(q_meas[2], r_newest[2]))
 
     def forces(self, q_meas: Sequence[float], qd_meas: Sequence[float], r_newest: Sequence[float]) -> Vec3:
-        """Actuator forces Γ [N] for the inputs of the current sample (pure: no state change)."""
+        """Actuator forces Γ [N] for the inputs of the current sample (pure: no state change).
+
+        Parameters
+        ----------
+        q_meas : sequence of 3 float
+            Measured actuator positions [m].
+        qd_meas : sequence of 3 float
+            Measured actuator velocities [m/s].
+        r_newest : sequence of 3 float
+            Newest joint reference r(t + P) [m].
+        """
         w = self.acceleration_command(q_meas, r_newest)
         gamma = self._inverse_dynamics(q_meas, qd_meas, w)
         limit = self.force_limit
@@ -101,7 +126,15 @@ class ComputedTorqueController:
         return gamma
 
     def commit(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> None:
-        """Advance every axis by one sample with the inputs of that sample."""
+        """Advance every axis by one sample with the inputs of that sample.
+
+        Parameters
+        ----------
+        q_meas : sequence of 3 float
+            Measured actuator positions [m].
+        r_newest : sequence of 3 float
+            Newest joint reference r(t + P) [m].
+        """
         if not self._started:
             self.start(q_meas, r_newest)
         for axis, y, r in zip(self._axes, q_meas, r_newest):

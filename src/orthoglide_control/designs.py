@@ -37,7 +37,15 @@ _YOULA = {"deg_N": 4, "D_pole": 0.6, "deg_D": 5, "W": ((1.0, -0.6), (0.4,)), "no
 _YOULA_DELAY = {0: {}, 1: {"noise_bound": 9.0}}
 
 def default_settings(controller: str, loop_delay_steps: int = 0) -> dict:
-    """Every tuning setting of ``controller`` for ``loop_delay_steps`` (a fresh dict)."""
+    """Every tuning setting of ``controller`` for ``loop_delay_steps`` (a fresh dict).
+
+    Parameters
+    ----------
+    controller : str
+        ``"ctc"``, ``"gpc"`` or ``"rgpc"``.
+    loop_delay_steps : int
+        Extra loop delay of the host [samples], 0 or 1.
+    """
     _check_choice(controller, loop_delay_steps)
     if controller == "ctc":
         return dict(_CTC)
@@ -117,7 +125,13 @@ def design(controller: str, loop_delay_steps: int = 0, **overrides) -> RstContro
 
 
 def load_design(source) -> RstController:
-    """Load an RstController from JSON text, a path to a JSON file, or a dict (no numpy needed)."""
+    """Load an RstController from JSON text, a path to a JSON file, or a dict (no numpy needed).
+
+    Parameters
+    ----------
+    source : str, pathlib.Path or mapping
+        A JSON file of ``orthoglide design --json``, or its content as a dict.
+    """
     if isinstance(source, dict):
         return RstController.from_dict(source)
     if isinstance(source, Path) or (isinstance(source, str) and not source.lstrip().startswith("{")):

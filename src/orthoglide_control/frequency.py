@@ -56,7 +56,15 @@ def reference_transfer(rst: RstController, delay: int = 0, preview: bool = True)
 
 
 def noise_to_control(rst: RstController, delay: int = 0) -> control.TransferFunction:
-    """Measurement noise b (on y) → outer-loop control u: ``-A R / P_c`` [(m/s²)/m]."""
+    """Measurement noise b (on y) → outer-loop control u: ``-A R / P_c`` [m/s² per m].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    """
     return closed_loop(rst, "u/b", delay)
 
 
@@ -64,6 +72,13 @@ def weighting(Te: float, W=((1.0, -0.6), (0.4,))) -> control.TransferFunction:
     """W(z⁻¹) of eq. 21, default ``(1 - 0.6 z⁻¹) / 0.4`` [-], as a discrete system (dt = Te).
 
     ``W`` = (numerator, denominator) in ascending powers of z⁻¹.
+
+    Parameters
+    ----------
+    Te : float
+        Sample period [s].
+    W : (num, den)
+        Weighting W(z⁻¹), ascending powers of z⁻¹ [1].
     """
     num, den = (np.asarray(p, float) for p in W)
     n = max(len(num), len(den))
@@ -71,12 +86,32 @@ def weighting(Te: float, W=((1.0, -0.6), (0.4,))) -> control.TransferFunction:
 
 
 def weighted_complementary(rst: RstController, delay: int = 0, W=((1.0, -0.6), (0.4,))) -> control.TransferFunction:
-    """``P W`` of eq. 10-11 (P = y/b = -z^-(1+delay) B R / P_c), the quantity RGPC minimises [-]."""
+    """``P W`` of eq. 10-11 (P = y/b = -z^-(1+delay) B R / P_c), the quantity RGPC minimises [-].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
+    W : (num, den)
+        Weighting W(z⁻¹), ascending powers of z⁻¹ [1].
+    """
     return closed_loop(rst, "y/b", delay) * weighting(rst.Te, W)
 
 
 def frequency_grid(Te: float, n: int = 2000, lowest: float = 0.1) -> np.ndarray:
-    """Log-spaced pulsations [rad/s] from ``lowest`` to the Nyquist pulsation π/Te (included)."""
+    """Log-spaced pulsations [rad/s] from ``lowest`` to the Nyquist pulsation π/Te (included).
+
+    Parameters
+    ----------
+    Te : float
+        Sample period [s].
+    n : int
+        Number of pulsations.
+    lowest : float
+        Lowest pulsation [rad/s].
+    """
     return np.logspace(np.log10(lowest), np.log10(np.pi / Te), int(n))
 
 
@@ -96,6 +131,13 @@ def bandwidth(sys, dbdrop: float = -3.0) -> float:
     """First pulsation [rad/s] where |H(e^{jωTe})| drops ``dbdrop`` dB below the DC gain.
 
     Returns ``inf`` if the gain never drops that far up to the Nyquist pulsation π/Te.
+
+    Parameters
+    ----------
+    sys : control.TransferFunction
+        A discrete closed loop.
+    dbdrop : float
+        Drop below the DC gain that defines the bandwidth [dB].
 
     Examples
     --------
@@ -125,6 +167,11 @@ def resonance_peak_db(sys) -> tuple[float, float]:
     """``(20 log10(max_ω |H| / |H(1)|) [dB], pulsation of the peak [rad/s])`` over [0, π/Te].
 
     ``(0.0, 0.0)`` when |H| never exceeds its DC gain (by more than 1e-9 of it).
+
+    Parameters
+    ----------
+    sys : control.TransferFunction
+        A discrete closed loop.
     """
     Te = _check_discrete(sys)
     dc = abs(float(np.real(sys.dcgain())))
@@ -147,6 +194,11 @@ def dominant_damping(sys) -> tuple[float, float, complex]:
 
     The slowest pole is the one of largest |z| (``control.damp`` maps z to ``s = ln(z)/Te``,
     ``ζ = -Re(s)/|s|``, ``ω_n = |s|``).
+
+    Parameters
+    ----------
+    sys : control.TransferFunction
+        A discrete closed loop.
 
     Examples
     --------
@@ -198,6 +250,7 @@ class LoopFigures:
     complementary_bandwidth_rad_s: float
 
     def to_dict(self) -> dict:
+        """The figures as a dict (field order), for a CSV row."""
         return dict(self.__dict__)
 
 
@@ -206,6 +259,13 @@ def loop_figures(rst: RstController, delay: int = 0) -> LoopFigures:
 
     The damping is that of the slowest pole of the characteristic polynomial; the RGPC's fixed
     Youla poles (D) cancel in r→y and are faster anyway.
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    delay : int
+        Extra loop delay of the host [samples].
     """
     H = reference_transfer(rst, delay)
     peak_db, w_peak = resonance_peak_db(H)

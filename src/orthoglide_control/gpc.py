@@ -56,6 +56,13 @@ def carima_double_integrator(Te: float = 2.5e-3, delay: int = 0) -> tuple[np.nda
 def diophantine_ef(A_delta: np.ndarray, j: int) -> tuple[np.ndarray, np.ndarray]:
     """Solve ``1 = E_j Ã + z⁻ʲ F_j`` for ``Ã = ΔA`` (monic), ``deg E_j = j-1``.
 
+    Parameters
+    ----------
+    A_delta : numpy.ndarray
+        Δ A, ascending z⁻¹ [1].
+    j : int
+        Prediction step [samples], >= 1.
+
     Returns
     -------
     E : ndarray, length j
@@ -77,6 +84,15 @@ def diophantine_ef(A_delta: np.ndarray, j: int) -> tuple[np.ndarray, np.ndarray]
 
 def diophantine_gh(B: np.ndarray, E: np.ndarray, j: int) -> tuple[np.ndarray, np.ndarray]:
     """Split ``B E_j = G_j + z⁻ʲ H_j`` with ``deg G_j = j-1``.
+
+    Parameters
+    ----------
+    B : numpy.ndarray
+        Model numerator, ascending z⁻¹ [s²].
+    E : numpy.ndarray
+        E_j of :func:`diophantine_ef` [1].
+    j : int
+        Prediction step [samples], >= 1.
 
     Returns
     -------
@@ -107,6 +123,17 @@ def gpc_gain(G_step: np.ndarray, N1: int, N2: int, Nu: int, lam: float) -> np.nd
 
     ``G[j-N1, i] = g_{j-1-i}`` (zero for negative index) from the step-response
     coefficients ``G_step = (g_0, g_1, ...)``; ``k[j-N1]`` multiplies ``r(t+j) - f(t+j)``.
+
+    Parameters
+    ----------
+    G_step : numpy.ndarray
+        Step-response coefficients g_1, g_2, ... of the model [s²].
+    N1, N2 : int
+        Output horizons [samples].
+    Nu : int
+        Control horizon [samples].
+    lam : float
+        Control weighting λ [m²/(m/s²)²].
     """
     G = np.zeros((N2 - N1 + 1, Nu))
     for row, j in enumerate(range(N1, N2 + 1)):
@@ -127,7 +154,7 @@ def gpc_rst(A, B, N1: int = 1, N2: int = 10, Nu: int = 1, lam: float = 1e-9,
     Parameters
     ----------
     A, B : array_like
-        CARIMA polynomials (ascending z⁻¹; A monic; delays as leading zeros of B).
+        CARIMA polynomials, A [1] monic, B [s²] with the delays as leading zeros (ascending z⁻¹).
     N1, N2 : int
         Output horizons [samples], ``1 <= N1 <= N2``. The delay-aware design for one
         extra sample uses N1 = 2, N2 = 11.

@@ -55,7 +55,7 @@ class RstController:
     R : tuple of float
         Feedback polynomial R(z⁻¹), ascending powers of z⁻¹ [m/s² per m].
     S : tuple of float
-        S'(z⁻¹) without the integrator Δ, ascending powers of z⁻¹; ``S[0] != 0``.
+        S'(z⁻¹) without the integrator Δ, ascending powers of z⁻¹ [1]; ``S[0] != 0``.
     T : tuple of float
         Reference polynomial: ``T(z) = z^T_lead Σ_i T[i] z⁻ⁱ`` [m/s² per m].
     T_lead : int
@@ -126,7 +126,13 @@ class RstController:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "RstController":
-        """Inverse of :meth:`to_dict` (``counts`` is checked when present)."""
+        """Inverse of :meth:`to_dict` (``counts`` is checked when present).
+
+        Parameters
+        ----------
+        data : mapping
+            The form of :meth:`to_dict` (R, S, T, T_lead, Te, design).
+        """
         for key in ("R", "S", "T", "Te"):
             if key not in data:
                 raise ValueError(f"RST data lacks key {key!r}; keys present: {sorted(data)}")
@@ -140,12 +146,24 @@ class RstController:
         return rst
 
     def to_json(self, indent: int | None = 2) -> str:
-        """JSON text; floats are written with ``repr`` precision (exact round trip)."""
+        """JSON text; floats are written with ``repr`` precision (exact round trip).
+
+        Parameters
+        ----------
+        indent : int or None
+            JSON indentation (None: one line).
+        """
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
     @classmethod
     def from_json(cls, text: str) -> "RstController":
-        """Inverse of :meth:`to_json`."""
+        """Inverse of :meth:`to_json`.
+
+        Parameters
+        ----------
+        text : str
+            JSON of :meth:`to_json`.
+        """
         return cls.from_dict(json.loads(text))
 
 
@@ -194,7 +212,15 @@ class RstFilter:
         self.reset(0.0, 0.0)
 
     def reset(self, y0: float, r0: float) -> None:
-        """Fill every history slot with rest values: y = y0 [m], r = r0 [m], Δu = u = 0."""
+        """Fill every history slot with rest values: y = y0 [m], r = r0 [m], Δu = u = 0.
+
+        Parameters
+        ----------
+        y0 : float
+            Output held before the start [m].
+        r0 : float
+            Reference held before the start [m].
+        """
         self._y_hist = [float(y0)] * len(self._r1)      # y(t-1), y(t-2), ...
         self._du_hist = [0.0] * len(self._s1)            # Δu(t-1), Δu(t-2), ...
         self._r_hist = [float(r0)] * (self._n_ref - 1)   # r(t+P-1), r(t+P-2), ...
@@ -214,13 +240,29 @@ class RstFilter:
         return acc / self._s0
 
     def output(self, y: float, r_newest: float) -> float:
-        """u(t) [m/s²] for y(t) [m] and r(t+P) [m]; does not change the state."""
+        """u(t) [m/s²] for y(t) [m] and r(t+P) [m]; does not change the state.
+
+        Parameters
+        ----------
+        y : float
+            Measured output y(t) [m].
+        r_newest : float
+            Newest reference r(t + T_lead) [m].
+        """
         du = self._delta_u(y, r_newest)
         self._last = (y, r_newest, du)  # commit() with the same inputs reuses it
         return self._u + du
 
     def commit(self, y: float, r_newest: float) -> float:
-        """Advance one sample with y(t), r(t+P); returns the committed u(t) [m/s²]."""
+        """Advance one sample with y(t), r(t+P); returns the committed u(t) [m/s²].
+
+        Parameters
+        ----------
+        y : float
+            Measured output y(t) [m].
+        r_newest : float
+            Newest reference r(t + T_lead) [m].
+        """
         last = self._last
         du = last[2] if last is not None and last[0] == y and last[1] == r_newest else self._delta_u(y, r_newest)
         self._last = None

@@ -63,7 +63,13 @@ class Templates:
 
 
 def templates_of(design: RstController | Mapping) -> Templates:
-    """The templates recorded in an RGPC design (an RstController or its ``design`` dict)."""
+    """The templates recorded in an RGPC design (an RstController or its ``design`` dict).
+
+    Parameters
+    ----------
+    design : RstController or mapping
+        An RGPC design, or its ``design`` settings.
+    """
     d = design.design if isinstance(design, RstController) else design
     Te = float(design.Te if isinstance(design, RstController) else d["Te"])
     missing = [k for k in ("yd_upper", "yd_lower", "noise_bound", "noise_samples", "noise_variance",
@@ -79,12 +85,34 @@ def templates_of(design: RstController | Mapping) -> Templates:
 
 
 def yd_step_response(rst: RstController, t: np.ndarray, delay: int = 0) -> np.ndarray:
-    """Response of y/d [-] to a unit output-disturbance step at t = 0, at the times ``t`` [s]."""
+    """Response of y/d [-] to a unit output-disturbance step at t = 0, at the times ``t`` [s].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    t : numpy.ndarray
+        Sample times k Te [s].
+    delay : int
+        Extra loop delay of the host [samples].
+    """
     return np.asarray(control.step_response(closed_loop(rst, "y/d", delay), T=t).outputs, float).ravel()
 
 
 def ub_noise_response(rst: RstController, t: np.ndarray, noise: np.ndarray, delay: int = 0) -> np.ndarray:
-    """Outer-loop control u [m/s²] caused by the measurement noise ``noise`` [m] sampled at ``t`` [s]."""
+    """Outer-loop control u [m/s²] caused by the measurement noise ``noise`` [m] sampled at ``t`` [s].
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    t : numpy.ndarray
+        Sample times k Te [s].
+    noise : numpy.ndarray
+        Noise realisation b(t) [m].
+    delay : int
+        Extra loop delay of the host [samples].
+    """
     resp = control.forced_response(closed_loop(rst, "u/b", delay), T=t, U=noise)
     return np.asarray(resp.outputs, float).ravel()
 
@@ -137,7 +165,17 @@ def _check(name, template, t, s, upper, lower) -> TemplateCheck:
 
 
 def check_templates(rst: RstController, templates: Templates, delay: int = 0) -> list[TemplateCheck]:
-    """The y/d and u/b checks of ``rst`` against ``templates`` (same sample period)."""
+    """The y/d and u/b checks of ``rst`` against ``templates`` (same sample period).
+
+    Parameters
+    ----------
+    rst : RstController
+        The controller.
+    templates : Templates
+        The templates (:func:`templates_of`).
+    delay : int
+        Extra loop delay of the host [samples].
+    """
     if not math.isclose(rst.Te, templates.Te, rel_tol=1e-12):
         raise ValueError(f"{rst.name}: sample period {rst.Te} s differs from the templates' {templates.Te} s")
     yd = yd_step_response(rst, templates.t, delay)

@@ -51,7 +51,17 @@ def _add(a, b) -> np.ndarray:
 
 
 def envelope(spec, t: np.ndarray, name: str) -> np.ndarray:
-    """Piecewise-constant bound from ((t_end, value), ...); bound applies for t < t_end."""
+    """Piecewise-constant bound from ((t_end, value), ...); bound applies for t < t_end.
+
+    Parameters
+    ----------
+    spec : sequence of (t_end, value)
+        Segments: ``value`` [1] holds for t < t_end [s]; the last t_end is inf.
+    t : numpy.ndarray
+        Times [s].
+    name : str
+        Name of the envelope in messages.
+    """
     spec = [(math.inf if te is None else float(te), float(v)) for te, v in spec]
     if not spec or spec[-1][0] != math.inf:
         raise ValueError(f"{name} must end with an open segment (inf, value), got {spec!r}")
@@ -65,7 +75,17 @@ def envelope(spec, t: np.ndarray, name: str) -> np.ndarray:
 
 def noise_realisation(samples: int, variance: float, seed: int) -> np.ndarray:
     """The fixed white-noise realisation b(t) [m] of the u/b template: ``samples`` values of
-    variance ``variance`` [m²] from ``numpy.random.default_rng(seed)``."""
+    variance ``variance`` [m²] from ``numpy.random.default_rng(seed)``.
+
+    Parameters
+    ----------
+    samples : int
+        Number of values.
+    variance : float
+        Their variance [m²].
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+    """
     rng = np.random.default_rng(int(seed))
     return math.sqrt(float(variance)) * rng.standard_normal(int(samples))
 
@@ -86,6 +106,23 @@ class YoulaProblem:
 
     Attributes (all for ``N = scale · n``): ``freq_a + freq_b @ n`` = P W on ``omega``;
     ``yd0 + yd_M @ n`` = y/d step response on ``t``; ``ub0 + ub_M @ n`` = u/b noise response.
+
+    Parameters
+    ----------
+    base : RstController
+        Nominal design.
+    A, B : array_like
+        Model polynomials, A [1], B [s²], ascending z⁻¹.
+    D : numpy.ndarray
+        Fixed denominator of Q1 [1].
+    W : (num, den)
+        Weighting W(z⁻¹) [1].
+    omega : numpy.ndarray
+        Normalised pulsations ω Te [rad].
+    horizon_steps : int
+        Length of the y/d step response [samples].
+    noise : numpy.ndarray
+        Noise realisation b(t) [m].
     """
 
     def __init__(self, base, A, B, D, W, omega, horizon_steps, noise):
@@ -100,7 +137,13 @@ class YoulaProblem:
         self.W = W
 
     def build(self, deg_N: int) -> "YoulaProblem":
-        """Fill the affine maps for ``deg_N + 1`` coefficients of N."""
+        """Fill the affine maps for ``deg_N + 1`` coefficients of N.
+
+        Parameters
+        ----------
+        deg_N : int
+            Degree of N.
+        """
         base, sc = self.base, self.scale
         zinv = np.exp(-1j * self.omega)
         Wf = _freqz(self.W[0], zinv) / _freqz(self.W[1], zinv)
@@ -119,7 +162,13 @@ class YoulaProblem:
         return self
 
     def controller_polys(self, n: np.ndarray):
-        """(R, S, T) coefficient arrays of eq. 9 for ``N = scale · n``."""
+        """(R, S, T) coefficient arrays of eq. 9 for ``N = scale · n``.
+
+        Parameters
+        ----------
+        n : numpy.ndarray
+            Scaled coefficients of N (``N = scale · n``) [1].
+        """
         N = np.asarray(n, float) * self.scale
         R = _add(_poly(self.base.R, self.D), _poly(self.A_delta, N))
         S = _add(_poly(self.base.S, self.D), -_poly(self.zB, N))
@@ -135,7 +184,33 @@ def _shift_columns(x: np.ndarray, deg_N: int) -> np.ndarray:
 def youla_problem(base: RstController, A, B, deg_N=4, D_pole=0.6, deg_D=5,
                   W=((1.0, -0.6), (0.4,)), noise_samples=400, noise_variance=1e-9,
                   noise_seed=2012, n_freq=800, horizon=0.5) -> YoulaProblem:
-    """Build the affine maps of the robustification problem (no optimisation)."""
+    """Build the affine maps of the robustification problem (no optimisation).
+
+    Parameters
+    ----------
+    base : RstController
+        Nominal design (e.g. the GPC) for the model (A, B).
+    A, B : array_like
+        Model polynomials, A [1], B [s²], ascending z⁻¹.
+    deg_N : int
+        Degree of the numerator N.
+    D_pole : float
+        Pole of the fixed denominator D [1].
+    deg_D : int
+        Degree of D.
+    W : (num, den)
+        Weighting W(z⁻¹) [1].
+    noise_samples : int
+        Length of the noise realisation.
+    noise_variance : float
+        Its variance [m²].
+    noise_seed : int
+        Its seed.
+    n_freq : int
+        Number of frequency points.
+    horizon : float
+        Length of the y/d step response [s].
+    """
     Te = base.Te
     D = _poly(*([[1.0, -float(D_pole)]] * int(deg_D)))
     noise = noise_realisation(noise_samples, noise_variance, noise_seed)
@@ -214,17 +289,23 @@ def youla_robustify(base: RstController, A, B, deg_N: int = 4, D_pole: float = 0
     base : RstController
         Nominal design (e.g. the GPC) for the model (A, B).
     A, B : array_like
-        Model polynomials used by the base design (B with the delay's leading zeros).
+        Model polynomials used by the base design, A [1], B [s²] with the delay's leading zeros.
     deg_N : int
         Degree of the numerator N (``deg_N + 1`` free coefficients).
-    D_pole, deg_D : float, int
-        Fixed denominator ``D = (1 - D_pole z⁻¹)^deg_D``, ``|D_pole| < 1``.
+    D_pole : float
+        Pole of the fixed denominator ``D = (1 - D_pole z⁻¹)^deg_D`` [1], ``|D_pole| < 1``.
+    deg_D : int
+        Degree of D.
     W : (num, den)
         Weighting W(z⁻¹) of eq. 21 (default ``(1 - 0.6 z⁻¹)/0.4``).
     noise_bound : float
         Bound on |u(t)| [m/s²] for the u/b response to the noise realisation.
-    noise_samples, noise_variance, noise_seed : int, float [m²], int
-        Fixed white-noise realisation b(t) (``numpy.random.default_rng(noise_seed)``).
+    noise_samples : int
+        Length of the fixed white-noise realisation b(t).
+    noise_variance : float
+        Its variance [m²].
+    noise_seed : int
+        Its seed (``numpy.random.default_rng(noise_seed)``).
     yd_upper, yd_lower : sequence of (t_end [s], bound [-])
         Piecewise-constant envelopes of the y/d step response (bound holds for t < t_end;
         the last t_end is ``inf``). Times are sampled at ``t = k Te``.

@@ -49,6 +49,13 @@ def friction_force(qd: Sequence[float], params: RobotParameters) -> Vec3:
 
     The Coulomb term is smoothed by tanh so that the right-hand side stays continuous; its slope at
     rest, f_c/v_ε, sets the stiffness of the plant (DESIGN.md §2).
+
+    Parameters
+    ----------
+    qd : sequence of 3 float
+        Actuator velocities q̇ [m/s].
+    params : RobotParameters
+        The robot (f_v, f_c, v_ε).
     """
     fv, fc, ve = params.viscous_friction, params.coulomb_friction, params.friction_velocity
     return (
@@ -94,6 +101,13 @@ class ForwardDynamics:
     ``ForwardDynamics(params, load_mass)(p, pd, force)`` is :func:`platform_acceleration`; the
     plant builds one per load state and calls it at every RK4 stage, so the whole right-hand side
     is written out in scalar arithmetic here (K = J⁻¹ with unit diagonal, ``K_ij = -p_j/ρ_i``).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    load_mass : float
+        Mass added to the platform [kg].
     """
 
     __slots__ = ("L1s", "L2s", "L3s", "mq", "mu", "mP", "wq", "wp", "fv", "fc", "ve", "a_diag", "lengths")
@@ -179,7 +193,21 @@ def joint_acceleration(
     params: RobotParameters,
     load_mass: float = 0.0,
 ) -> Vec3:
-    """Actuator accelerations q̈ = K p̈ + c [m/s²] (eq. 19) of the direct dynamics."""
+    """Actuator accelerations q̈ = K p̈ + c [m/s²] (eq. 19) of the direct dynamics.
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    pd : sequence of 3 float
+        Platform velocity [m/s].
+    force : sequence of 3 float
+        Actuator forces Γ [N].
+    params : RobotParameters
+        The robot.
+    load_mass : float
+        Mass added to the platform [kg].
+    """
     rho = leg_radii(p, params)
     K = inverse_jacobian_from_radii(p, rho)
     qd = matvec3(K, pd)
@@ -195,6 +223,13 @@ class InverseDynamics:
     ``InverseDynamics(params, load_mass)(q, qd, qdd)`` is :func:`inverse_dynamics`, evaluated as
     ``Γ = m_q q̈ + F_f - G_q + μ Jᵀ q̈ + μ p̈ + Jᵀ(m_P p̈ - G_p)`` with ``p̈ = J (q̈ - c)``, which is
     ``Jᵀ(A_p p̈ + h_p)`` written without forming A_p.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot (a controller's nominal model).
+    load_mass : float
+        Mass added to the platform [kg].
     """
 
     __slots__ = ("params", "mq", "mu", "mP", "wq", "wp")
@@ -247,7 +282,17 @@ def inverse_dynamics(
 
 
 def mass_matrix(q: Sequence[float], params: RobotParameters, load_mass: float = 0.0):
-    """Actuator-space inertia matrix A(q) = m_q I + μ (J + Jᵀ) + m_P JᵀJ [kg] (rows)."""
+    """Actuator-space inertia matrix A(q) = m_q I + μ (J + Jᵀ) + m_P JᵀJ [kg] (rows).
+
+    Parameters
+    ----------
+    q : sequence of 3 float
+        Actuator positions [m].
+    params : RobotParameters
+        The robot.
+    load_mass : float
+        Mass added to the platform [kg].
+    """
     p = dgm(q, params)
     rho = (q[0] - p[0], q[1] - p[1], q[2] - p[2])
     J = inv3(inverse_jacobian_from_radii(p, rho))
@@ -267,6 +312,17 @@ def mechanical_energy(p: Sequence[float], pd: Sequence[float], params: RobotPara
 
     The potential energy counts the carriages, the legs and the platform; the reflected rotor/screw
     mass has none (it does not rise with the carriage).
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    pd : sequence of 3 float
+        Platform velocity [m/s].
+    params : RobotParameters
+        The robot.
+    load_mass : float
+        Mass added to the platform [kg].
     """
     rho = leg_radii(p, params)
     K = inverse_jacobian_from_radii(p, rho)
@@ -280,6 +336,15 @@ def mechanical_energy(p: Sequence[float], pd: Sequence[float], params: RobotPara
 
 def gravity_compensation(p: Sequence[float], params: RobotParameters, load_mass: float = 0.0) -> Vec3:
     """Actuator forces [N] that hold the platform at rest at position p [m].
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    params : RobotParameters
+        The robot.
+    load_mass : float
+        Mass added to the platform [kg].
 
     Examples
     --------

@@ -20,6 +20,13 @@ Vec3 = tuple[float, float, float]
 def leg_radii(p: Sequence[float], params: RobotParameters) -> Vec3:
     """ρ_i = q_i - p_i = sqrt(L_i² - p_j² - p_k²) [m] for the three legs (IGM, corrected eq. 15).
 
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    params : RobotParameters
+        The robot (leg lengths).
+
     Raises
     ------
     WorkspaceError
@@ -42,6 +49,13 @@ def igm(p: Sequence[float], params: RobotParameters) -> Vec3:
     ``q_x = p_x + sqrt(L_1² - p_y² - p_z²)`` and cyclically (each root holds only the two other
     coordinates; the seed's eq. 15 is garbled).
 
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    params : RobotParameters
+        The robot (leg lengths).
+
     Examples
     --------
     >>> from orthoglide_model import RobotParameters
@@ -60,6 +74,13 @@ def dgm(q: Sequence[float], params: RobotParameters) -> Vec3:
     assembly mode is the smaller root (it gives p = 0 at q = (L, L, L)); it is evaluated in the
     cancellation-free form ``s = 2c / (-b + sqrt(b² - 4ac))``. For equal legs this is the paper's
     ``p_i = q_i/2 + t/q_i`` with ``t = (s - L²)/2``.
+
+    Parameters
+    ----------
+    q : sequence of 3 float
+        Actuator positions [m].
+    params : RobotParameters
+        The robot (leg lengths).
 
     Raises
     ------
@@ -90,7 +111,17 @@ def dgm(q: Sequence[float], params: RobotParameters) -> Vec3:
 
 
 def check_pose(p: Sequence[float], params: RobotParameters, name: str = "p") -> None:
-    """Raise WorkspaceError if the platform position p [m] is outside the workspace cube."""
+    """Raise WorkspaceError if the platform position p [m] is outside the workspace cube.
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    params : RobotParameters
+        The robot (its workspace cube).
+    name : str
+        Name of the position in the message.
+    """
     ws = params.workspace
     for axis, value in zip("xyz", p):
         if not (math.isfinite(value) and ws.cube_min <= value <= ws.cube_max):
@@ -101,7 +132,17 @@ def check_pose(p: Sequence[float], params: RobotParameters, name: str = "p") -> 
 
 
 def check_joints(q: Sequence[float], params: RobotParameters, name: str = "q") -> None:
-    """Raise WorkspaceError if an actuator position q_i [m] is outside the joint range."""
+    """Raise WorkspaceError if an actuator position q_i [m] is outside the joint range.
+
+    Parameters
+    ----------
+    q : sequence of 3 float
+        Actuator positions [m].
+    params : RobotParameters
+        The robot (its joint range).
+    name : str
+        Name of the positions in the message.
+    """
     ws = params.workspace
     for i, value in enumerate(q, start=1):
         if not (math.isfinite(value) and ws.joint_min <= value <= ws.joint_max):

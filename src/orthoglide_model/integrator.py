@@ -17,13 +17,33 @@ Acceleration = Callable[[Vec3, Vec3], Vec3]
 
 
 def substep_count(step_size: float, max_substep: float) -> int:
-    """Number of RK4 sub-steps for a communication step of ``step_size`` [s]."""
+    """Number of RK4 sub-steps for a communication step of ``step_size`` [s].
+
+    Parameters
+    ----------
+    step_size : float
+        Communication step [s].
+    max_substep : float
+        Largest sub-step [s].
+    """
     # the relative slack keeps h = n * max_substep from rounding up to n + 1
     return max(1, math.ceil(step_size / max_substep * (1.0 - 1e-12)))
 
 
 def rk4_step(p: Sequence[float], v: Sequence[float], h: float, accel: Acceleration) -> tuple[Vec3, Vec3]:
-    """One RK4 step of ``ṗ = v, v̇ = accel(p, v)`` of length h [s]."""
+    """One RK4 step of ``ṗ = v, v̇ = accel(p, v)`` of length h [s].
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Position at the start of the step [m].
+    v : sequence of 3 float
+        Velocity at the start of the step [m/s].
+    h : float
+        Step length [s].
+    accel : callable
+        ``accel(p, v)``, the acceleration [m/s²].
+    """
     hh = 0.5 * h
     a1 = accel(p, v)
     p2 = (p[0] + hh * v[0], p[1] + hh * v[1], p[2] + hh * v[2])

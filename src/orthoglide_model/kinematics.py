@@ -27,7 +27,15 @@ Mat3 = tuple[Vec3, Vec3, Vec3]
 
 
 def inverse_jacobian_from_radii(p: Sequence[float], rho: Sequence[float]) -> Mat3:
-    """K = J⁻¹ [1] (rows) from the platform position p [m] and the leg radii ρ_i = q_i - p_i [m]."""
+    """K = J⁻¹ [1] (rows) from the platform position p [m] and the leg radii ρ_i = q_i - p_i [m].
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    rho : sequence of 3 float
+        Leg radii ρ_i = q_i - p_i [m] (:func:`~orthoglide_model.geometry.leg_radii`).
+    """
     x, y, z = p
     r1, r2, r3 = rho
     return (
@@ -39,6 +47,13 @@ def inverse_jacobian_from_radii(p: Sequence[float], rho: Sequence[float]) -> Mat
 
 def inverse_jacobian(p: Sequence[float], params: RobotParameters) -> Mat3:
     """Inverse kinematic Jacobian K = J⁻¹ [1] at the platform position p [m] (eq. 17-18).
+
+    Parameters
+    ----------
+    p : sequence of 3 float
+        Platform position [m].
+    params : RobotParameters
+        The robot (leg lengths).
 
     Examples
     --------
@@ -70,7 +85,13 @@ def tmatvec3(K: Mat3, v: Sequence[float]) -> Vec3:
 
 
 def inv3(K: Mat3) -> Mat3:
-    """Inverse of a 3×3 matrix by cofactors (rows); raises ZeroDivisionError if singular."""
+    """Inverse of a 3×3 matrix by cofactors (rows); raises ZeroDivisionError if singular.
+
+    Parameters
+    ----------
+    K : 3x3 tuple of float
+        The matrix (an inverse Jacobian K [1]).
+    """
     (a, b, c), (d, e, f), (g, h, i) = K
     A = e * i - f * h
     B = f * g - d * i
@@ -85,17 +106,43 @@ def inv3(K: Mat3) -> Mat3:
 
 
 def joint_velocity(K: Mat3, pd: Sequence[float]) -> Vec3:
-    """q̇ = K ṗ [m/s] (eq. 17)."""
+    """q̇ = K ṗ [m/s] (eq. 17).
+
+    Parameters
+    ----------
+    K : 3x3 tuple of float
+        Inverse Jacobian [1].
+    pd : sequence of 3 float
+        Platform velocity [m/s].
+    """
     return matvec3(K, pd)
 
 
 def platform_velocity(K: Mat3, qd: Sequence[float]) -> Vec3:
-    """ṗ = K⁻¹ q̇ [m/s]."""
+    """ṗ = K⁻¹ q̇ [m/s].
+
+    Parameters
+    ----------
+    K : 3x3 tuple of float
+        Inverse Jacobian [1].
+    qd : sequence of 3 float
+        Actuator velocities [m/s].
+    """
     return matvec3(inv3(K), qd)
 
 
 def second_order_term(rho: Sequence[float], pd: Sequence[float], qd: Sequence[float]) -> Vec3:
-    """c [m/s²] of ``q̈ = K p̈ + c`` (eq. 19) from ρ [m], ṗ [m/s] and q̇ [m/s]."""
+    """c [m/s²] of ``q̈ = K p̈ + c`` (eq. 19) from ρ [m], ṗ [m/s] and q̇ [m/s].
+
+    Parameters
+    ----------
+    rho : sequence of 3 float
+        Leg radii ρ_i [m].
+    pd : sequence of 3 float
+        Platform velocity [m/s].
+    qd : sequence of 3 float
+        Actuator velocities [m/s].
+    """
     x, y, z = pd
     xx, yy, zz = x * x, y * y, z * z
     d1 = qd[0] - x

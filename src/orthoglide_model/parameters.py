@@ -40,7 +40,7 @@ class Declared:
     text : str
         Description of the FMU variable, with the paper's symbol.
     low, high : float
-        Range the FMUs declare and enforce, in ``unit``.
+        Range the FMUs declare and enforce, in ``unit`` [per variable].
     positive : bool
         The model needs the value > 0 (else >= 0).
     """
@@ -172,7 +172,13 @@ class RobotParameters:
         return cls()
 
     def replace(self, **changes) -> "RobotParameters":
-        """Copy with some fields changed (validated)."""
+        """Copy with some fields changed (validated).
+
+        Parameters
+        ----------
+        **changes : float or Workspace
+            Field name -> new value, in the field's unit [per variable].
+        """
         return dataclasses.replace(self, **changes)
 
     def perturbed(
@@ -212,6 +218,11 @@ class RobotParameters:
 
         ``<field>_error`` is a relative error [1] of ``<field>``; ``leg_length_error_i`` is an
         absolute error [m] of leg i's length.
+
+        Parameters
+        ----------
+        errors : mapping of str to float
+            Error name -> value: ``<field>_error`` relative [1], ``leg_length_error_i`` absolute [m].
 
         Examples
         --------

@@ -34,7 +34,7 @@ class PlantSimulator:
     position_noise_variance : float
         Variance of the joint-position sensor noise [m²] (paper §5.1: 1e-9).
     velocity_noise_variance : float
-        Variance of the joint-velocity sensor noise [(m/s)²].
+        Variance of the joint-velocity sensor noise [m²/s²].
     seed : int
         Seed of the noise generator.
     load_mass : float
@@ -103,12 +103,27 @@ class PlantSimulator:
         self.qd: Vec3 = matvec3(inverse_jacobian_from_radii(p, rho), pd)  # true velocities [m/s]
 
     def load_active(self, time: float) -> bool:
-        """Whether the extra load rides on the platform during the step starting at ``time`` [s]."""
+        """Whether the extra load rides on the platform during the step starting at ``time`` [s].
+
+        Parameters
+        ----------
+        time : float
+            Start of the step [s].
+        """
         return time >= self.load_time
 
     # -- simulation ----------------------------------------------------------------------------
     def step(self, time: float, step_size: float, force: Sequence[float]) -> None:
         """Advance from ``time`` to ``time + step_size`` [s] with the forces Γ [N] held constant.
+
+        Parameters
+        ----------
+        time : float
+            Start of the step [s].
+        step_size : float
+            Communication step [s].
+        force : sequence of 3 float
+            Actuator forces Γ [N], held over the step.
 
         Raises
         ------

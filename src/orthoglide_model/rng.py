@@ -37,6 +37,11 @@ _TWO_M53 = 2.0 ** -53
 class SplitMix64:
     """SplitMix64: a 64-bit generator used to seed :class:`Xoshiro256StarStar`.
 
+    Parameters
+    ----------
+    seed : int
+        Seed (its low 64 bits are used).
+
     Examples
     --------
     >>> hex(SplitMix64(0).next())  # first output for seed 0 (published reference value)
@@ -56,7 +61,13 @@ class SplitMix64:
 
 
 class Xoshiro256StarStar:
-    """xoshiro256** seeded by four SplitMix64 outputs of ``seed`` (see the module docstring)."""
+    """xoshiro256** seeded by four SplitMix64 outputs of ``seed`` (see the module docstring).
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the SplitMix64 that fills the state.
+    """
 
     __slots__ = ("s0", "s1", "s2", "s3")
 
@@ -92,6 +103,11 @@ class Xoshiro256StarStar:
 
 class BoxMuller:
     """Standard normal draws by Box–Muller from :class:`Xoshiro256StarStar` (cosine member first).
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the uniform generator.
 
     Examples
     --------

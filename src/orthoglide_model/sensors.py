@@ -40,5 +40,11 @@ class GaussianNoise:
         return self._draws.next()
 
     def sample(self, variance: float) -> float:
-        """One N(0, variance) draw (variance in the squared unit of the measured quantity)."""
+        """One N(0, variance) draw (variance in the squared unit of the measured quantity).
+
+        Parameters
+        ----------
+        variance : float
+            Variance of the draw, in the squared unit of the measured quantity [per variable].
+        """
         return math.sqrt(variance) * self._draws.next()

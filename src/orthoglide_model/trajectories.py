@@ -14,7 +14,7 @@ or "zx"; the first letter is the in-plane axis u, the second v):
 
 The duration makes the *peak* platform acceleration magnitude equal ``max_acceleration``.
 Accelerations scale as 1/T², so the peak is computed once for a unit duration (dense sampling
-refined by golden-section search, see :func:`unit_peak_acceleration`) and scaled:
+refined by golden-section search, see :func:`.timing.unit_peak_acceleration`) and scaled:
 
 - triangle: ``T_edge = sqrt(k_tri · size / a_max)`` with ``k_tri = max |s''| = 10/√3 ≈ 5.7735``;
   the motion lasts ``3 T_edge``;
@@ -40,13 +40,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Sequence
 
 from .dynamics import inverse_dynamics
 from .errors import ParameterError, WorkspaceError
 from .geometry import check_joints, check_pose, igm, leg_radii
 from .kinematics import inverse_jacobian_from_radii, matvec3, second_order_term
 from .parameters import RobotParameters
+from .timing import CIRCLE_PEAK, TRIANGLE_PEAK, TWO_PI, quintic
 
 __all__ = [
     "SHAPES",
@@ -55,73 +56,12 @@ __all__ = [
     "make_trajectory",
     "check_feasible",
     "joint_reference",
-    "quintic",
-    "unit_peak_acceleration",
-    "TRIANGLE_PEAK",
-    "CIRCLE_PEAK",
 ]
 
 Vec3 = tuple[float, float, float]
 
 SHAPES = ("triangle", "circle", "hold")
 PLANES = {"xy": (0, 1), "yz": (1, 2), "zx": (2, 0)}  # plane -> (index of u, index of v)
-TWO_PI = 2.0 * math.pi
-
-
-def quintic(tau: float) -> tuple[float, float, float]:
-    """Rest-to-rest profile ``s = 10τ³ - 15τ⁴ + 6τ⁵`` and its derivatives (s, s', s'') on τ ∈ [0, 1].
-
-    Examples
-    --------
-    >>> quintic(0.0), quintic(1.0)
-    ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
-    """
-    t2 = tau * tau
-    return (t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau)),
-            t2 * (30.0 + tau * (-60.0 + 30.0 * tau)),
-            tau * (60.0 + tau * (-180.0 + 120.0 * tau)))
-
-
-def _triangle_unit(tau: float) -> float:
-    """|acceleration| [m/s²] of one edge of unit length traversed in unit time."""
-    return abs(quintic(tau)[2])
-
-
-def _circle_unit(tau: float) -> float:
-    """|acceleration| [m/s²] on a circle of unit radius traversed in unit time (tangential + centripetal)."""
-    _, sd, sdd = quintic(tau)
-    w = TWO_PI * sd
-    return math.hypot(TWO_PI * sdd, w * w)
-
-
-def unit_peak_acceleration(magnitude: Callable[[float], float], samples: int = 20001) -> float:
-    """Maximum of ``magnitude(τ)`` over τ ∈ [0, 1]: dense grid, then golden-section refinement.
-
-    Parameters
-    ----------
-    magnitude : callable
-        Acceleration magnitude of a unit-size figure traversed in unit time [m/s²].
-    samples : int
-        Grid points (the refinement brackets the best one by its neighbours).
-    """
-    h = 1.0 / (samples - 1)
-    best = max(range(samples), key=lambda i: magnitude(i * h))
-    lo, hi = max(0.0, (best - 1) * h), min(1.0, (best + 1) * h)
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
-    for _ in range(100):
-        a = hi - ratio * (hi - lo)
-        b = lo + ratio * (hi - lo)
-        if magnitude(a) >= magnitude(b):
-            hi = b
-        else:
-            lo = a
-        if hi - lo < 1e-15:
-            break
-    return max(magnitude(0.5 * (lo + hi)), magnitude(best * h))
-
-
-TRIANGLE_PEAK = unit_peak_acceleration(_triangle_unit)  # 10/√3 ≈ 5.7735, k of T_edge = sqrt(k size / a)
-CIRCLE_PEAK = unit_peak_acceleration(_circle_unit)  # (15π/4)² ≈ 138.79, k of T = sqrt(k R / a)
 
 
 @dataclass(frozen=True)
@@ -224,7 +164,13 @@ class PlatformTrajectory:
 
     # -- evaluation ------------------------------------------------------------------------------
     def state(self, t: float) -> tuple[Vec3, Vec3, Vec3]:
-        """(position [m], velocity [m/s], acceleration [m/s²]) at time t [s]."""
+        """(position [m], velocity [m/s], acceleration [m/s²]) at time t [s].
+
+        Parameters
+        ----------
+        t : float
+            Time on the trajectory's clock [s].
+        """
         zero = (0.0, 0.0, 0.0)
         tm = t - self.start_delay
         T = self._segment_time
@@ -251,15 +197,33 @@ class PlatformTrajectory:
                 _embed(zero, iu, iv, -R * (wd * sin + w * w * cos), R * (wd * cos - w * w * sin)))
 
     def position(self, t: float) -> Vec3:
-        """Platform position p(t) [m]."""
+        """Platform position p(t) [m].
+
+        Parameters
+        ----------
+        t : float
+            Time on the trajectory's clock [s].
+        """
         return self.state(t)[0]
 
     def velocity(self, t: float) -> Vec3:
-        """Platform velocity ṗ(t) [m/s]."""
+        """Platform velocity ṗ(t) [m/s].
+
+        Parameters
+        ----------
+        t : float
+            Time on the trajectory's clock [s].
+        """
         return self.state(t)[1]
 
     def acceleration(self, t: float) -> Vec3:
-        """Platform acceleration p̈(t) [m/s²]."""
+        """Platform acceleration p̈(t) [m/s²].
+
+        Parameters
+        ----------
+        t : float
+            Time on the trajectory's clock [s].
+        """
         return self.state(t)[2]
 
 
@@ -395,5 +359,15 @@ def check_feasible(traj: PlatformTrajectory, params: RobotParameters, force_limi
 
 
 def joint_reference(traj: PlatformTrajectory, t: float, params: RobotParameters) -> Vec3:
-    """Actuator reference q_ref(t) = IGM(p(t)) [m]."""
+    """Actuator reference q_ref(t) = IGM(p(t)) [m].
+
+    Parameters
+    ----------
+    traj : PlatformTrajectory
+        The reference trajectory.
+    t : float
+        Time on the trajectory's clock [s].
+    params : RobotParameters
+        The nominal robot of the IGM.
+    """
     return igm(traj.position(t), params)

@@ -6,15 +6,8 @@ import numpy as np
 import pytest
 
 from orthoglide_model import ParameterError, RobotParameters, WorkspaceError, igm
-from orthoglide_model.trajectories import (
-    CIRCLE_PEAK,
-    TRIANGLE_PEAK,
-    PlatformTrajectory,
-    check_feasible,
-    joint_reference,
-    make_trajectory,
-    quintic,
-)
+from orthoglide_model.timing import CIRCLE_PEAK, TRIANGLE_PEAK, quintic
+from orthoglide_model.trajectories import PlatformTrajectory, check_feasible, joint_reference, make_trajectory
 
 NOMINAL = RobotParameters.nominal()
 SIZE = 0.05

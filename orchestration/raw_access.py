@@ -1,0 +1,85 @@
+"""The hot path of :class:`~orchestration.component.FmuComponent`: functions over preallocated
+ctypes buffers that call the FMU's raw FMI functions (no FMPy wrapper, no per-call allocation),
+made once per run by the masters' loops. The component provides ``_raw(call)`` (the function and
+the instance), ``_status(call, status)`` and ``_fail(call, time, detail)`` (raise its FmuError)."""
+
+from __future__ import annotations
+
+from ctypes import byref, c_double, c_uint
+from typing import Callable, Sequence
+
+from fmpy.fmi3 import fmi3Boolean, fmi3Float64
+
+__all__ = ["RawAccess"]
+
+
+class RawAccess:
+    """Reader, writer and stepper functions of an instantiated FMI 2.0 or 3.0 component (a mixin
+    of :class:`~orchestration.component.FmuComponent`)."""
+
+    def real_reader(self, vrs: Sequence[int]) -> Callable[[], list[float]]:
+        """A function returning the real values of ``vrs`` (one fmi2GetReal / fmi3GetFloat64 call,
+        reused buffers).
+
+        Parameters
+        ----------
+        vrs : sequence of int
+            Value references.
+        """
+        call = self._calls["get_real"]
+        function, component = self._raw(call)
+        n = len(vrs)
+        refs, values = (c_uint * n)(*vrs), (c_double * n)()
+        counts = (n, n) if self.fmi_major == 3 else (n,)  # FMI 3 passes nValueReferences and nValues
+
+        def read() -> list[float]:
+            status = function(component, refs, counts[0], values, *counts[1:])
+            if status > 1:
+                self._status(call, status)
+            return values[:]
+        return read
+
+    def real_writer(self, vrs: Sequence[int]) -> Callable[[Sequence[float]], None]:
+        """A function setting the real values of ``vrs`` (one fmi2SetReal / fmi3SetFloat64 call,
+        reused buffers).
+
+        Parameters
+        ----------
+        vrs : sequence of int
+            Value references.
+        """
+        call = self._calls["set_real"]
+        function, component = self._raw(call)
+        n = len(vrs)
+        refs, values = (c_uint * n)(*vrs), (c_double * n)()
+        counts = (n, n) if self.fmi_major == 3 else (n,)
+
+        def write(new: Sequence[float]) -> None:
+            values[:] = new
+            status = function(component, refs, counts[0], values, *counts[1:])
+            if status > 1:
+                self._status(call, status)
+        return write
+
+    def stepper(self) -> Callable[[float, float], None]:
+        """A function doing one fmi2DoStep / fmi3DoStep(t, h) (time kept for error messages)."""
+        call = self._calls["do_step"]
+        function, component = self._raw(call)
+        if self.fmi_major == 2:
+            def step(time: float, step_size: float) -> None:
+                self.time = time
+                status = function(component, time, step_size, 1)
+                if status > 1:
+                    self._status(call, status)
+            return step
+        event, terminate, early, last = fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()
+        outputs = (byref(event), byref(terminate), byref(early), byref(last))
+
+        def step3(time: float, step_size: float) -> None:
+            self.time = time
+            status = function(component, time, step_size, True, *outputs)
+            if status > 1:
+                self._status(call, status)
+            if terminate.value:  # the FMU asks to end the simulation (FMI 3.0 fmi3DoStep)
+                self._fail(call, time, "the FMU set terminateSimulation")
+        return step3
