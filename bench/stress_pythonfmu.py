@@ -181,11 +181,14 @@ class _Set:
             inputs = read_reference() + read_plant()
             for name in controllers:
                 writers[name](inputs)
-            force = readers[controller]()
+            try:  # a controller refuses to hand out a non-finite force (the uninitialised plant's q = 0)
+                force = readers[controller]()
+                for name in controllers:
+                    if name != controller:
+                        readers[name]()
+            except FmuError as err:
+                return [f"read refused at t = {t:.4f} s: {err.detail}"]
             self.largest_force = max(self.largest_force, *(abs(f) for f in force))
-            for name in controllers:
-                if name != controller:
-                    readers[name]()
             write_plant([BOUNDARY_FORCE, 0.0, 0.0] if event == "boundary" else force)
             try:
                 for step in steppers:

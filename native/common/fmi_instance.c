@@ -64,6 +64,45 @@ int int_of(Instance *inst, const VarInfo *info)
     return value;
 }
 
+int read_real(Instance *inst, const char *function, const VarInfo *info, double *value)
+{
+    char text[32];
+    *value = real_of(inst, info);
+    if (info->causality != MODEL_OUTPUT || isfinite(*value)) {
+        return 1;
+    }
+    log_formatted(inst, MODEL_ERROR, "%s '%s': %s: output %s = %s%s is not finite: refused", MODEL_NAME, inst->name,
+                  function, info->name, model_repr(*value, text), info->unit_text);
+    return 0;
+}
+
+/* The inputs a model computes with (native/include/model.h): each finite and inside its declared
+ * [min, max], the first violation in value-reference order described as the Python flavour does. */
+int model_inputs_valid(const Model *m, char *msg, size_t size)
+{
+    Instance *inst = (Instance *)m->layer;
+    size_t i;
+    char text[32];
+    for (i = 0; i < MODEL_N_VARIABLES; i++) {
+        const VarInfo *info = &VARIABLES[i];
+        double value;
+        if (info->causality != MODEL_INPUT || info->type != TYPE_REAL) {
+            continue;
+        }
+        value = real_of(inst, info);
+        if (!isfinite(value)) {
+            snprintf(msg, size, "input %s = %s%s must be finite", info->name, model_repr(value, text), info->unit_text);
+            return 0;
+        }
+        if (!(info->min <= value && value <= info->max)) {
+            snprintf(msg, size, "input %s = %s%s is outside the allowed range [%s, %s]%s", info->name,
+                     model_repr(value, text), info->unit_text, info->min_text, info->max_text, info->unit_text);
+            return 0;
+        }
+    }
+    return 1;
+}
+
 void set_real(Instance *inst, const VarInfo *info, double value)
 {
     memcpy(slot_of(inst, info), &value, sizeof value);

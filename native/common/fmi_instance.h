@@ -106,6 +106,14 @@ char *slot_of(Instance *inst, const VarInfo *info);
 double real_of(Instance *inst, const VarInfo *info);
 int int_of(Instance *inst, const VarInfo *info);
 
+/* A Real read by the host (fmi2GetReal, fmi3GetFloat64): 1 with *value set, or 0 (logged) for an
+ * output that is not finite. No output leaves the FMU with OK unless it is finite: a model that
+ * cannot compute an output (a bad input, an overflow) logs why and leaves NaN there, and the read
+ * is refused with Error (FMI 2.0 §2.1.3 allows fmi2Discard from fmi2GetReal only in Model
+ * Exchange; FMI 3.0 §2.2.3: the output values are then undefined). The instance stays usable: a
+ * host may set other inputs and read again. */
+int read_real(Instance *inst, const char *function, const VarInfo *info, double *value);
+
 /* Store a value the host set (after settable and, for a String, string_ok) and mark_set it. */
 void set_real(Instance *inst, const VarInfo *info, double value);
 void set_int(Instance *inst, const VarInfo *info, int value);

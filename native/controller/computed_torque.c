@@ -1,7 +1,11 @@
 /* See computed_torque.h. */
 #include "computed_torque.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <string.h>
+
+#include "model.h"
 
 void ctc_init(ctc_controller *c, const rst_design *design, const OgRobot *model, int preview_steps,
               double force_limit)
@@ -33,11 +37,23 @@ int ctc_forces(const ctc_controller *c, const double q_meas[3], const double qd_
     }
     if (!og_inverse(&c->inverse, q_meas, qd_meas, w, NULL, gamma, msg, size))  /* Â(q) w + ĥ(q, q̇), eq. 1 */
         return -1;
-    if (c->force_limit > 0.0)
+    /* an overflow (an extreme design or model) is refused, never saturated into a force */
+    if (!(isfinite(gamma[0]) && isfinite(gamma[1]) && isfinite(gamma[2]))) {
+        char g[3][32], r[3][32], q[3][32], v[3][32];
         for (i = 0; i < 3; i++) {
-            double g = gamma[i] > -c->force_limit ? gamma[i] : -c->force_limit;  /* max(-limit, g) */
-            gamma[i] = g < c->force_limit ? g : c->force_limit;                    /* min(limit, .) */
+            model_repr(gamma[i], g[i]);
+            model_repr(r_newest[i], r[i]);
+            model_repr(q_meas[i], q[i]);
+            model_repr(qd_meas[i], v[i]);
         }
+        snprintf(msg, size, "the forces (%s, %s, %s) N are not finite for the inputs q_ref_preview = (%s, %s, %s) m, "
+                 "q_meas = (%s, %s, %s) m, qd_meas = (%s, %s, %s) m/s", g[0], g[1], g[2], r[0], r[1], r[2], q[0], q[1],
+                 q[2], v[0], v[1], v[2]);
+        return -1;
+    }
+    if (c->force_limit > 0.0)
+        for (i = 0; i < 3; i++)  /* finite here: the comparisons cannot send a NaN to either bound */
+            gamma[i] = gamma[i] > c->force_limit ? c->force_limit : gamma[i] < -c->force_limit ? -c->force_limit : gamma[i];
     return 0;
 }
 

@@ -22,28 +22,22 @@ void model_reset(Model *m)
     memset(&m->s, 0, sizeof m->s);
 }
 
-static const char *const INPUT_NAMES[9] = {"q_ref_preview_1", "q_ref_preview_2", "q_ref_preview_3", "q_meas_1",
-                                           "q_meas_2", "q_meas_3", "qd_meas_1", "qd_meas_2", "qd_meas_3"};
-
-/* inputs as arrays; -1 with the Python flavour's message when one is not finite */
+/* The inputs as arrays; -1 with the Python flavour's message when one is not finite or outside its
+ * declared range (then the law is not evaluated: a NaN, or a value no robot gives, would only come
+ * out as a NaN or full-scale force). */
 static int read_inputs(const Model *m, double r[3], double q[3], double qd[3], char *msg, size_t size)
 {
-    const double values[9] = {m->v.q_ref_preview_1, m->v.q_ref_preview_2, m->v.q_ref_preview_3,
-                              m->v.q_meas_1, m->v.q_meas_2, m->v.q_meas_3,
-                              m->v.qd_meas_1, m->v.qd_meas_2, m->v.qd_meas_3};
-    int i;
-    for (i = 0; i < 9; i++)
-        if (!isfinite(values[i])) {
-            char a[32];
-            snprintf(msg, size, "input %s = %s %s must be finite", INPUT_NAMES[i], model_repr(values[i], a),
-                     i >= 6 ? "m/s" : "m");
-            return -1;
-        }
-    for (i = 0; i < 3; i++) {
-        r[i] = values[i];
-        q[i] = values[3 + i];
-        qd[i] = values[6 + i];
-    }
+    if (!model_inputs_valid(m, msg, size))
+        return -1;
+    r[0] = m->v.q_ref_preview_1;
+    r[1] = m->v.q_ref_preview_2;
+    r[2] = m->v.q_ref_preview_3;
+    q[0] = m->v.q_meas_1;
+    q[1] = m->v.q_meas_2;
+    q[2] = m->v.q_meas_3;
+    qd[0] = m->v.qd_meas_1;
+    qd[1] = m->v.qd_meas_2;
+    qd[2] = m->v.qd_meas_3;
     return 0;
 }
 

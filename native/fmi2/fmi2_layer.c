@@ -263,10 +263,9 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     refresh_outputs(inst);
     for (i = 0; i < nvr; i++) {
         const VarInfo *info = lookup(inst, "fmi2GetReal", vr[i], TYPE_REAL);
-        if (info == NULL) {
+        if (info == NULL || !read_real(inst, "fmi2GetReal", info, &value[i])) {
             return fmi2Error;
         }
-        value[i] = real_of(inst, info);
     }
     return fmi2OK;
 }

@@ -329,10 +329,9 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
             continue;
         }
         info = lookup(inst, "fmi3GetFloat64", vr[i], TYPE_REAL);
-        if (info == NULL) {
+        if (info == NULL || !read_real(inst, "fmi3GetFloat64", info, &values[i])) {
             return fmi3Error;
         }
-        values[i] = real_of(inst, info);
     }
     return fmi3OK;
 }

@@ -149,6 +149,12 @@ ModelStatus model_fail(Model *m, const char *format, ...)
 #endif
     ;
 
+/* Whether every Real input is finite and inside its declared [min, max]; if not, 0 with the
+ * Python flavour's message in msg ("input q_meas_1 = nan m must be finite", "input qd_meas_1 =
+ * 1e+150 m/s is outside the allowed range [-100.0, 100.0] m/s"), the first violation in
+ * value-reference order. For a model that must refuse such inputs where it uses them. */
+int model_inputs_valid(const Model *m, char *msg, size_t size);
+
 /* Python's repr() of a float ("0.31058", "1e-09", "100.0", "inf", "nan"), for messages that must
  * read like the Python flavour's. `buffer` needs 32 bytes; returns buffer. */
 const char *model_repr(double value, char *buffer);

@@ -8,6 +8,9 @@
 
 #include "model.h"
 
+/* orthoglide_model.plant.MAX_SUBSTEPS: a longer communication step is refused at once */
+#define PLANT_MAX_SUBSTEPS 100000
+
 /* RobotParameters of the FMU's parameters: the nominal set (validated), then with_errors. */
 static ModelStatus true_robot(Model *m)
 {
@@ -129,6 +132,12 @@ ModelStatus model_do_step(Model *m, double time, double step_size)
         char a[32], b[32], c[32];
         snprintf(s->message, sizeof s->message, "force = (%s, %s, %s) N must be finite", model_repr(force[0], a),
                  model_repr(force[1], b), model_repr(force[2], c));
+        return refuse(m, time + step_size, s->message);
+    }
+    if (step_size / v->max_substep * (1.0 - 1e-12) > PLANT_MAX_SUBSTEPS) {  /* the ratio of og_substep_count */
+        char a[32], b[32];
+        snprintf(s->message, sizeof s->message, "communication step %s s would need more than %d RK4 sub-steps of "
+                 "max_substep = %s s", model_repr(step_size, a), PLANT_MAX_SUBSTEPS, model_repr(v->max_substep, b));
         return refuse(m, time + step_size, s->message);
     }
     memcpy(p, s->p, sizeof p);

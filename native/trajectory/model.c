@@ -17,17 +17,17 @@ void model_reset(Model *m)
     memset(&m->s, 0, sizeof m->s);
 }
 
-/* x_ref.. q_ref.. q_ref_preview.. of sample k (the figure was checked at every sample: the IGM
- * cannot fail there) */
-static void publish(Model *m)
+/* x_ref.. q_ref.. q_ref_preview.. of sample `index`; 0 with a message, outputs untouched, when the
+ * IGM has no solution there (the figure was checked at every sample, so only a defect gets here:
+ * the outputs are never NaN) */
+static int publish(Model *m, long index, char *msg, size_t size)
 {
     const double Te = m->v.sample_time;
     double p[3], q[3], ahead[3], qa[3];
-    traj_state(&m->s.path, (double)m->s.index * Te, p, NULL, NULL);
-    traj_state(&m->s.path, (double)(m->s.index + m->v.preview_steps) * Te, ahead, NULL, NULL);
-    if (!og_igm(&m->s.robot, p, q, NULL, 0) || !og_igm(&m->s.robot, ahead, qa, NULL, 0)) {
-        q[0] = q[1] = q[2] = qa[0] = qa[1] = qa[2] = NAN;
-    }
+    traj_state(&m->s.path, (double)index * Te, p, NULL, NULL);
+    traj_state(&m->s.path, (double)(index + m->v.preview_steps) * Te, ahead, NULL, NULL);
+    if (!og_igm(&m->s.robot, p, q, msg, size) || !og_igm(&m->s.robot, ahead, qa, msg, size))
+        return 0;
     m->v.x_ref = p[0];
     m->v.y_ref = p[1];
     m->v.z_ref = p[2];
@@ -37,6 +37,7 @@ static void publish(Model *m)
     m->v.q_ref_preview_1 = qa[0];
     m->v.q_ref_preview_2 = qa[1];
     m->v.q_ref_preview_3 = qa[2];
+    return 1;
 }
 
 ModelStatus model_initialize(Model *m)
@@ -60,9 +61,10 @@ ModelStatus model_initialize(Model *m)
     /* checked at the samples the FMU outputs: the reference exists only there */
     if (traj_check_feasible(&m->s.path, &m->s.robot, m->v.force_limit, Te, NULL, msg, sizeof msg))
         return model_fail(m, "%s", msg);
+    if (!publish(m, 0, msg, sizeof msg))
+        return model_fail(m, "%s", msg);
     m->s.index = 0;
     m->s.ready = 1;
-    publish(m);
     return MODEL_OK;
 }
 
@@ -74,14 +76,17 @@ void model_evaluate(Model *m)
 ModelStatus model_do_step(Model *m, double time, double step_size)
 {
     const double Te = m->v.sample_time;
-    char b[32], c[32];
+    char b[32], c[32], msg[512];
     if (fabs(step_size - Te) > 1e-9 * Te) {
         model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %.6g s: communication step %s s differs from sample_time = %s s: "
                   "the reference is sampled at a fixed sample time", m->instance_name, time + step_size,
                   model_repr(step_size, b), model_repr(Te, c));
         return MODEL_DISCARD;
     }
+    if (!publish(m, m->s.index + 1, msg, sizeof msg)) {  /* the sample is refused, the state kept */
+        model_log(m, MODEL_ERROR, MODEL_NAME " '%s' at t = %.6g s: %s", m->instance_name, time + step_size, msg);
+        return MODEL_DISCARD;
+    }
     m->s.index += 1;
-    publish(m);
     return MODEL_OK;
 }

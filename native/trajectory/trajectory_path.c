@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "model.h"
+#include "trajectory_peaks.h" /* generated at build time */
 
 
 #define TRAJ_PI 3.14159265358979323846 /* math.pi */
@@ -20,48 +21,6 @@ void traj_quintic(double tau, double out[3])
     out[0] = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
     out[1] = t2 * (30.0 + tau * (-60.0 + 30.0 * tau));
     out[2] = tau * (60.0 + tau * (-180.0 + 120.0 * tau));
-}
-
-/* |acceleration| [m/s²] of the unit figure (unit edge or unit radius, unit time) at τ */
-static double unit_magnitude(traj_shape shape, double tau)
-{
-    double s[3], w;
-    traj_quintic(tau, s);
-    if (shape == TRAJ_TRIANGLE)
-        return fabs(s[2]);
-    w = TWO_PI * s[1];
-    return hypot(TWO_PI * s[2], w * w);  /* tangential and centripetal parts */
-}
-
-double traj_unit_peak(traj_shape shape)
-{
-    const int samples = 20001;
-    const double h = 1.0 / (samples - 1);
-    const double ratio = (sqrt(5.0) - 1.0) / 2.0;
-    double best_value = -1.0, lo, hi, mid_value, best_grid;
-    int best = 0, i;
-    for (i = 0; i < samples; i++) {
-        double v = unit_magnitude(shape, i * h);
-        if (v > best_value) {  /* the first maximum, as Python's max() */
-            best_value = v;
-            best = i;
-        }
-    }
-    lo = fmax(0.0, (best - 1) * h);
-    hi = fmin(1.0, (best + 1) * h);
-    for (i = 0; i < 100; i++) {
-        double a = hi - ratio * (hi - lo);
-        double b = lo + ratio * (hi - lo);
-        if (unit_magnitude(shape, a) >= unit_magnitude(shape, b))
-            hi = b;
-        else
-            lo = a;
-        if (hi - lo < 1e-15)
-            break;
-    }
-    mid_value = unit_magnitude(shape, 0.5 * (lo + hi));
-    best_grid = unit_magnitude(shape, best * h);
-    return mid_value >= best_grid ? mid_value : best_grid;
 }
 
 static void embed(const double c[3], int iu, int iv, double u, double v, double out[3])
@@ -84,7 +43,6 @@ int traj_init(traj_path *path, const char *shape, double max_acceleration, doubl
               const double center[3], const char *plane, double start_delay, char *msg, size_t msg_size)
 {
     static const char *const axis_names[3] = {"center_x", "center_y", "center_z"};
-    static double peak[2] = {0.0, 0.0};  /* the unit peaks, computed once per process */
     int i, k;
     memset(path, 0, sizeof *path);
     if (shape == NULL || (strcmp(shape, "triangle") && strcmp(shape, "circle") && strcmp(shape, "hold"))) {
@@ -126,18 +84,14 @@ int traj_init(traj_path *path, const char *shape, double max_acceleration, doubl
     path->size = size;
     if (path->shape == TRAJ_TRIANGLE) {
         double radius = size / sqrt(3.0);
-        if (peak[0] == 0.0)
-            peak[0] = traj_unit_peak(TRAJ_TRIANGLE);
-        path->segment_time = sqrt(peak[0] * size / max_acceleration);
+        path->segment_time = sqrt(TRAJ_TRIANGLE_PEAK * size / max_acceleration);
         for (k = 0; k < 3; k++) {
             double angle = 0.5 * TRAJ_PI + k * TWO_PI / 3.0;
             embed(path->center, path->iu, path->iv, radius * cos(angle), radius * sin(angle), path->vertices[k]);
         }
         memcpy(path->vertices[3], path->vertices[0], sizeof path->vertices[0]);
     } else if (path->shape == TRAJ_CIRCLE) {
-        if (peak[1] == 0.0)
-            peak[1] = traj_unit_peak(TRAJ_CIRCLE);
-        path->segment_time = sqrt(peak[1] * 0.5 * size / max_acceleration);
+        path->segment_time = sqrt(TRAJ_CIRCLE_PEAK * 0.5 * size / max_acceleration);
         embed(path->center, path->iu, path->iv, 0.5 * size, 0.0, path->vertices[0]);
     } else {
         path->segment_time = 0.0;

@@ -8,7 +8,9 @@
  *  - circle: diameter `size` [m], starts at center + R e_u, angle θ = 2π s(t/T);
  *  - hold: stays at `center` (duration 0).
  * The duration makes the peak platform acceleration equal `max_acceleration` [m/s²]
- * (T_edge = sqrt(k_tri size / a), T = sqrt(k_circ R / a), k from traj_unit_peak()).
+ * (T_edge = sqrt(k_tri size / a), T = sqrt(k_circ R / a); k_tri = 10/√3 and k_circ = (15π/4)²:
+ * TRAJ_TRIANGLE_PEAK and TRAJ_CIRCLE_PEAK, the doubles of orthoglide_model.trajectories, written
+ * into the generated trajectory_peaks.h at build time: no state shared by the instances).
  * Time t [s] is the trajectory's clock: rest at the start point for t < start_delay, motion during
  * the duration, rest at the end point afterwards. No allocation anywhere. */
 #ifndef ORTHOGLIDE_TRAJECTORY_PATH_H
@@ -36,9 +38,6 @@ extern const char *const TRAJ_PLANES_TEXT;  /* "xy, yz, zx" */
 /* Quintic s(τ) and its derivatives s', s'' into out[3]. */
 void traj_quintic(double tau, double out[3]);
 
-/* Peak of the unit-figure acceleration magnitude: shape TRAJ_TRIANGLE gives 10/√3, TRAJ_CIRCLE
- * (15π/4)² (dense grid of 20001 points, then golden-section refinement, as in Python). */
-double traj_unit_peak(traj_shape shape);
 
 /* Validate the arguments and fill *path. Returns 0, or -1 with the Python flavour's message
  * (ParameterError text) in msg. */

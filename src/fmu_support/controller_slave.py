@@ -29,17 +29,27 @@ __all__ = ["ControllerSlave", "CONTROLLER_INPUTS", "CONTROLLER_OUTPUTS"]
 L0 = NOMINAL_LEG_LENGTH
 
 
-def _vector(prefix, kind, what, unit, start=0.0):
-    return tuple(Var(f"{prefix}_{i}", kind, f"{what}, axis {a} [{unit}]", unit, start)
+def _vector(prefix, kind, what, unit, start=0.0, **bounds):
+    return tuple(Var(f"{prefix}_{i}", kind, f"{what}, axis {a} [{unit}]", unit, start, **bounds)
                  for i, a in zip((1, 2, 3), "xyz"))
 
 
+# Sanity bounds of the inputs, far beyond anything the robot gives (actuator positions stay
+# within 0..2.2 m for every allowed leg length, the prototype moves at 1.2 m/s): an input outside
+# them, or not finite, is refused where the law uses it (fmi2GetReal: Error; fmi2DoStep: Discard)
+# instead of coming out as a NaN or a full-scale force of arbitrary sign.
+POSITION_BOUND = 10.0  # [m]
+VELOCITY_BOUND = 100.0  # [m/s]
+_POSITIONS = dict(min=-POSITION_BOUND, max=POSITION_BOUND)
 INPUTS = (
     *_vector("q_ref_preview", "input", "Reference actuator position preview_steps samples ahead, "
-             "r(t + P)", "m", L0),
-    *_vector("q_meas", "input", "Measured actuator position", "m", L0),
-    *_vector("qd_meas", "input", "Measured actuator velocity (used by the inner loop)", "m/s"),
+             "r(t + P)", "m", L0, **_POSITIONS),
+    *_vector("q_meas", "input", "Measured actuator position", "m", L0, **_POSITIONS),
+    *_vector("qd_meas", "input", "Measured actuator velocity (used by the inner loop)", "m/s",
+             min=-VELOCITY_BOUND, max=VELOCITY_BOUND),
 )
+_INPUT_BOUNDS = tuple((v.min, v.max) for v in INPUTS)
+_NAN3 = (math.nan, math.nan, math.nan)
 OUTPUTS = _vector("force", "output", "Actuator force command Γ_i", "N")
 CONTROLLER_INPUTS = tuple(v.name for v in INPUTS)
 CONTROLLER_OUTPUTS = tuple(v.name for v in OUTPUTS)
@@ -73,6 +83,7 @@ class ControllerSlave(DescribedSlave):
         self._fresh = False
         self._committed: Optional[tuple] = None
         self._cache: Optional[tuple] = None  # forces for the current inputs and state, once computed
+        self._law_failure: Optional[str] = None  # why the cached forces are NaN
         super().__init__(**kwargs)
 
     # -- variables -----------------------------------------------------------------------------
@@ -88,12 +99,11 @@ class ControllerSlave(DescribedSlave):
         return setter
 
     def _inputs(self) -> tuple:
+        """The inputs; ValueError naming the first one that is not finite or out of its bounds."""
         values = tuple(getattr(self, n) for n in CONTROLLER_INPUTS)
-        if not math.isfinite(sum(values)):  # one test for NaN and infinities on the hot path
-            for name, value in zip(CONTROLLER_INPUTS, values):
-                if not math.isfinite(value):
-                    unit = "m/s" if name.startswith("qd") else "m"
-                    raise ValueError(f"input {name} = {value!r} {unit} must be finite")
+        for value, (low, high) in zip(values, _INPUT_BOUNDS):
+            if not low <= value <= high:  # false for a NaN as well
+                raise ValueError(self.input_violation())
         return values
 
     # -- model ---------------------------------------------------------------------------------
@@ -140,18 +150,27 @@ class ControllerSlave(DescribedSlave):
 
     # -- law -----------------------------------------------------------------------------------
     def current_forces(self) -> tuple:
-        """Forces for the current inputs (see the module docstring for the Jacobi case)."""
+        """Forces for the current inputs (see the module docstring for the Jacobi case); NaN when
+        the law cannot give them (bad inputs, an overflow): the read is then refused with the
+        reason (:meth:`DescribedSlave.output_failure`), never answered with a NaN or a clamp."""
         ctrl = self._ctrl
         if ctrl is None or self.failure is not None:
-            return (math.nan,) * 3 if self.failure else (0.0, 0.0, 0.0)
+            return (0.0, 0.0, 0.0)  # the outputs' initial values (as the native twin); no step follows
         if not self._fresh and self._committed is not None:
             return self._committed
-        if self._cache is not None:
-            return self._cache
-        inputs = self._inputs()
-        forces = ctrl.forces(inputs[3:6], inputs[6:9], inputs[0:3])
-        self._cache = forces
-        return forces
+        if self._cache is None:
+            try:
+                self._cache = self._law(self._inputs())
+                self._law_failure = None
+            except ValueError as err:
+                self._cache, self._law_failure = _NAN3, f"output failed: {err}"
+        return self._cache
+
+    def output_failure(self) -> Optional[str]:
+        return self._law_failure if self._cache is _NAN3 else None
+
+    def _law(self, inputs: tuple) -> tuple:
+        return self._ctrl.forces(inputs[3:6], inputs[6:9], inputs[0:3])
 
     def step(self, current_time: float, step_size: float) -> None:
         if abs(step_size - self.sample_time) > 1e-9 * self.sample_time:
@@ -161,7 +180,10 @@ class ControllerSlave(DescribedSlave):
         r, q = inputs[0:3], inputs[3:6]
         if not self._fresh:  # no input set since the last step: the cached law is not this sample's
             self._fresh, self._cache = True, None
-        self._committed = self.current_forces()
+        forces = self._cache
+        if forces is None or forces is _NAN3:
+            forces = self._law(inputs)  # a ValueError refuses the step (fmi2Discard), state kept
+        self._committed = forces
         self._ctrl.commit(q, r)
         self._fresh = False
         self._cache = None

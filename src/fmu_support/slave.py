@@ -71,6 +71,8 @@ class DescribedSlave(Fmi2Slave):
         # value reference -> getter/setter of the Real variables: the hot path of fmi2Get/SetReal
         # (a KeyError for a wrong reference or a variable without setter is refused by _guarded)
         self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
+        info = {var.name: var for var in self.VARIABLES}
+        self._output_of = {vr: info[v.name] for vr, v in self.vars.items() if info[v.name].kind == "output"}
         self._real_setters = {vr: v.setter for vr, v in self.vars.items()
                               if isinstance(v, Real) and v.setter is not None}
 
@@ -89,6 +91,10 @@ class DescribedSlave(Fmi2Slave):
     def step(self, current_time: float, step_size: float) -> None:
         """Advance one communication step; raise ValueError to reject it (fmi2Discard)."""
         raise NotImplementedError
+
+    def output_failure(self) -> Optional[str]:
+        """Why an output read now is NaN (the model could not compute it), or None."""
+        return None
 
     # -- FMI callbacks -------------------------------------------------------------------------
     # A callback that raises ends the instance (fmi2Fatal), and pythonfmu 0.7.0's stock loader then
@@ -185,10 +191,30 @@ class DescribedSlave(Fmi2Slave):
     def set_string(self, vrs, values):
         self._guarded("fmi2SetString", super().set_string, vrs, values)
 
+    # No output leaves with OK unless finite (the native layer's read_real, native/common): a read
+    # that would hand out a NaN or an infinity is refused. pythonfmu's loader has one way to refuse
+    # a read, a raise, which it reports as fmi2Fatal with the exception's text, where the native
+    # twin answers fmi2Error; so the text carries the reason and the refusal, the native twin's two
+    # log lines. Messages logged before a raise reach the host only at the next successful call.
     def get_real(self, vrs):
         if self._in_initialization:
             self._refresh_in_initialization()
-        return self._guarded("fmi2GetReal", self._fast_get_real, vrs) or [math.nan] * len(vrs)
+        values = self._guarded("fmi2GetReal", self._fast_get_real, vrs)
+        if values is None:
+            raise ValueError(f"{self.__class__.__name__} '{self.instance_name}': fmi2GetReal refused (logged)")
+        if not math.isfinite(sum(values)):  # one test on the hot path; a sum can also overflow
+            self._refuse_non_finite_output(vrs, values)
+        return values
+
+    def _refuse_non_finite_output(self, vrs, values) -> None:
+        for vr, value in zip(vrs, values):
+            var = self._output_of.get(vr)
+            if var is not None and not math.isfinite(value):
+                unit = f" {var.unit}" if var.unit and var.unit != "1" else ""
+                prefix = f"{self.__class__.__name__} '{self.instance_name}': "
+                reason = self.output_failure()
+                raise ValueError((f"{prefix}{reason}; " if reason else "") +
+                                 f"{prefix}fmi2GetReal: output {var.name} = {value!r}{unit} is not finite: refused")
 
     def get_integer(self, vrs):
         return self._guarded("fmi2GetInteger", super().get_integer, vrs) or [0] * len(vrs)
@@ -225,6 +251,23 @@ class DescribedSlave(Fmi2Slave):
                          Fmi2Status.error)
                 return math.nan
         return getter
+
+    def input_violation(self) -> Optional[str]:
+        """Message for the first Real input that is not finite or outside its declared [min, max]
+        (the native layer's model_inputs_valid writes the same), or None."""
+        for var in self.VARIABLES:
+            if var.kind != "input" or var.type != "real":
+                continue
+            value = getattr(self, var.name)
+            unit = f" {var.unit}" if var.unit and var.unit != "1" else ""
+            if not math.isfinite(value):
+                return f"input {var.name} = {value!r}{unit} must be finite"
+            low = -math.inf if var.min is None else var.min
+            high = math.inf if var.max is None else var.max
+            if not low <= value <= high:
+                return (f"input {var.name} = {value!r}{unit} is outside the allowed range "
+                        f"[{float(low)!r}, {float(high)!r}]{unit}")
+        return None
 
     def declared_range_violation(self) -> Optional[str]:
         """Message for the first Real/Integer parameter that is not finite or outside [min, max]."""

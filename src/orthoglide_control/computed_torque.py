@@ -26,6 +26,10 @@ __all__ = ["ComputedTorqueController"]
 Vec3 = tuple[float, float, float]
 
 
+def _vec(values: Sequence[float]) -> str:
+    return "(" + ", ".join(repr(float(v)) for v in values) + ")"
+
+
 class ComputedTorqueController:
     """Three-axis computed-torque + RST controller.
 
@@ -117,12 +121,25 @@ class ComputedTorqueController:
             Measured actuator velocities [m/s].
         r_newest : sequence of 3 float
             Newest joint reference r(t + P) [m].
+
+        Raises
+        ------
+        ValueError
+            The inner loop has no solution (q_meas is no pose of the robot) or the forces are not
+            finite; a force is saturated at ``force_limit`` only when finite.
         """
         w = self.acceleration_command(q_meas, r_newest)
-        gamma = self._inverse_dynamics(q_meas, qd_meas, w)
+        try:
+            gamma = self._inverse_dynamics(q_meas, qd_meas, w)
+        except ArithmeticError:  # where C gives an infinity or a NaN (a division by zero)
+            gamma = (math.nan, math.nan, math.nan)
+        if not (math.isfinite(gamma[0]) and math.isfinite(gamma[1]) and math.isfinite(gamma[2])):
+            # an overflow (an extreme design or model) is refused, never saturated into a force
+            raise ValueError(f"the forces {_vec(gamma)} N are not finite for the inputs q_ref_preview = "
+                             f"{_vec(r_newest)} m, q_meas = {_vec(q_meas)} m, qd_meas = {_vec(qd_meas)} m/s")
         limit = self.force_limit
-        if limit > 0.0:
-            gamma = tuple(min(limit, max(-limit, g)) for g in gamma)
+        if limit > 0.0:  # finite here: the comparisons cannot send a NaN to either bound
+            gamma = tuple(limit if g > limit else -limit if g < -limit else g for g in gamma)
         return gamma
 
     def commit(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> None:

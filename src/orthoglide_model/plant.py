@@ -17,7 +17,11 @@ from .kinematics import inverse_jacobian_from_radii, matvec3
 from .parameters import RobotParameters
 from .sensors import GaussianNoise
 
-__all__ = ["PlantSimulator"]
+__all__ = ["PlantSimulator", "MAX_SUBSTEPS"]
+
+# Most RK4 sub-steps in one communication step: a longer step (1e9 s) is refused at once instead
+# of computing for hours (100000 sub-steps take a few seconds here, 125 s at the default 1.25 ms).
+MAX_SUBSTEPS = 100_000
 
 Vec3 = tuple[float, float, float]
 
@@ -135,6 +139,9 @@ class PlantSimulator:
         force = (float(force[0]), float(force[1]), float(force[2]))
         if not all(math.isfinite(f) for f in force):
             raise ParameterError(f"force = {force!r} N must be finite")
+        if step_size / self.max_substep * (1.0 - 1e-12) > MAX_SUBSTEPS:  # the ratio of substep_count
+            raise ParameterError(f"communication step {step_size!r} s would need more than {MAX_SUBSTEPS} RK4 "
+                                 f"sub-steps of max_substep = {self.max_substep!r} s")
         params = self.params
         dynamics = self._loaded if self.load_active(time) else self._free
 

@@ -100,7 +100,7 @@ class TrajectoryGenerator(DescribedSlave):
         # checked at the samples the FMU outputs: the reference exists only there
         check_feasible(self._trajectory, self._params, self.force_limit, sample_time=self.sample_time)
         self._index = 0
-        self._publish()
+        self._publish(0)
 
     def step(self, current_time: float, step_size: float) -> None:
         Te = self.sample_time
@@ -112,14 +112,14 @@ class TrajectoryGenerator(DescribedSlave):
             raise ValueError(f"current time {current_time!r} s differs from the expected communication "
                              f"point t0 + k Te = {expected:.9g} s (k = {self._index}): steps must follow "
                              "each other without gaps")
+        self._publish(self._index + 1)  # a failed IGM refuses the sample with the state kept
         self._index += 1
-        self._publish()
 
-    def _publish(self) -> None:
+    def _publish(self, index: int) -> None:
         Te, traj, params = self.sample_time, self._trajectory, self._params
-        t = self._index * Te
-        p = traj.position(t)
+        p = traj.position(index * Te)
+        ahead = traj.position((index + int(self.preview_steps)) * Te)
+        q, qa = igm(p, params), igm(ahead, params)  # both before any output changes
         self.x_ref, self.y_ref, self.z_ref = p
-        self.q_ref_1, self.q_ref_2, self.q_ref_3 = igm(p, params)
-        ahead = traj.position((self._index + int(self.preview_steps)) * Te)
-        self.q_ref_preview_1, self.q_ref_preview_2, self.q_ref_preview_3 = igm(ahead, params)
+        self.q_ref_1, self.q_ref_2, self.q_ref_3 = q
+        self.q_ref_preview_1, self.q_ref_preview_2, self.q_ref_preview_3 = qa

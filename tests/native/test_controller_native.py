@@ -2,6 +2,7 @@
 sample by sample on the same input sequences (ordered and Jacobi access patterns, both built-in
 designs, force limit, a user design from ``rst_file``), and refusals with the same messages."""
 
+import json
 import math
 
 import numpy as np
@@ -178,18 +179,74 @@ def test_malformed_user_design_is_refused(twins, tmp_path, text):
     assert f"rst_file = '{path}' is not a valid RST design: " in message
 
 
-def test_non_finite_input_gives_nan_and_a_refused_step(twins):
+def _refused_read_and_step(fmu, index, value, parameters=None):
+    """Set input `index` to `value` (the others: a sample at rest), then read the forces and step:
+    (status of the read, its log, log of the refused step)."""
+    with FmuComponent("controller", fmu) as ctrl:
+        ctrl.instantiate()
+        ctrl.set_parameters(parameters or {})
+        ctrl.initialize(0.0)
+        values = inputs(0)
+        values[index] = value
+        ctrl.set_real(ctrl.value_references(INPUTS), values)
+        with pytest.raises(FmuError) as read:
+            ctrl.get_real(ctrl.value_references(FORCES))
+        logged = len(ctrl.log)
+        with pytest.raises(FmuError, match="fmi2DoStep failed with status 2"):  # Discard, state kept
+            ctrl.do_step(0.0, TE)
+        return str(read.value), ctrl.log[:logged], errors(ctrl.log[logged:])
+
+
+# No force leaves with OK unless finite, and none is saturated out of a bad input: a non-finite
+# input, or one beyond the inputs' sanity bounds, refuses the read (native: fmi2Error; pythonfmu:
+# fmi2Fatal, its loader's only way to refuse a read) and the step (fmi2Discard) with a message
+# naming the input and its value, in both flavours; at the force limit too.
+@pytest.mark.parametrize("index, value, message", [
+    (4, math.nan, "input q_meas_2 = nan m must be finite"),
+    (0, math.inf, "input q_ref_preview_1 = inf m must be finite"),
+    (8, -math.inf, "input qd_meas_3 = -inf m/s must be finite"),
+    (3, 1e10, "input q_meas_1 = 10000000000.0 m is outside the allowed range [-10.0, 10.0] m"),
+    (6, 1e150, "input qd_meas_1 = 1e+150 m/s is outside the allowed range [-100.0, 100.0] m/s"),
+    (0, 1e308, "input q_ref_preview_1 = 1e+308 m is outside the allowed range [-10.0, 10.0] m"),
+    (3, 5.0, "joint vector q = (5, "),  # finite and in bounds, but no pose of the robot
+])
+@pytest.mark.parametrize("force_limit", [0.0, 400.0])
+def test_a_bad_input_refuses_the_read_and_the_step_in_both_flavours(twins, index, value, message, force_limit):
+    (python_read, python_log, python_step), (native_read, native_log, native_step) = (
+        _refused_read_and_step(fmu, index, value, {"force_limit": force_limit}) for fmu in twins)
+    prefix = f"[ERROR] {twins[1].stem} 'controller': "
+    assert "fmi2GetReal failed with status 3 (error)" in native_read
+    assert native_log[-2].startswith(f"{prefix}output failed: ") and message in native_log[-2]
+    assert native_log[-1] == f"{prefix}fmi2GetReal: output force_1 = nan N is not finite: refused"
+    assert "fmi2GetReal failed with status 4 (fatal)" in python_read  # pythonfmu's loader: a raise
+    assert message in python_read and "output force_1 = nan N is not finite: refused" in python_read
+    assert len(native_step) == len(python_step) == 1 and message in native_step[0]
+    assert python_step[0].split(": ", 1)[1] == native_step[0].split(": ", 1)[1]  # the same message
+
+
+def test_an_overflowing_law_is_refused_never_clamped(twins, tmp_path):
+    # the built-in CTC with every coefficient scaled by 1e303: the same law on paper (and the same
+    # closed-loop poles), but T(z) r overflows for a reference of 10 m, the inputs' bound
+    data = json.loads(design("ctc").to_json())
+    for name in ("R", "S", "T"):
+        data[name] = [c * 1e303 for c in data[name]]
+    path = tmp_path / "overflow.json"
+    path.write_text(json.dumps(data))
+    reads = []
     for fmu in twins:
         with FmuComponent("controller", fmu) as ctrl:
             ctrl.instantiate()
+            ctrl.set_parameters({"rst_file": str(path), "force_limit": 400.0})
             ctrl.initialize(0.0)
-            values = inputs(0)
-            values[4] = math.nan
-            ctrl.set_real(ctrl.value_references(INPUTS), values)
-            assert all(math.isnan(f) for f in ctrl.get_real(ctrl.value_references(FORCES)))
-            with pytest.raises(FmuError):
+            ctrl.set_real(ctrl.value_references(INPUTS), [10.0] + inputs(1)[1:])
+            with pytest.raises(FmuError) as read:
+                ctrl.get_real(ctrl.value_references(FORCES))
+            reads.append(str(read.value))
+            with pytest.raises(FmuError, match="status 2"):
                 ctrl.do_step(0.0, TE)
-            assert any("input q_meas_2 = nan m must be finite" in line for line in errors(ctrl.log))
+            (step,) = errors(ctrl.log)[-1:]
+            assert "N are not finite for the inputs" in step and "qd_meas = (" in step
+    assert all("N are not finite for the inputs q_ref_preview = (" in r for r in reads), reads
 
 
 def test_wrong_step_size_is_refused_with_the_python_message(twins):
