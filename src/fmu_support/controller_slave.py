@@ -50,6 +50,7 @@ INPUTS = (
 )
 _INPUT_BOUNDS = tuple((v.min, v.max) for v in INPUTS)
 _NAN3 = (math.nan, math.nan, math.nan)
+MAX_RST_FILE = 4 << 20  # [bytes] largest rst_file read
 OUTPUTS = _vector("force", "output", "Actuator force command Γ_i", "N")
 CONTROLLER_INPUTS = tuple(v.name for v in INPUTS)
 CONTROLLER_OUTPUTS = tuple(v.name for v in OUTPUTS)
@@ -117,10 +118,16 @@ class ControllerSlave(DescribedSlave):
             path = Path(self.rst_file)
             if not path.is_file():
                 raise ValueError(f"rst_file = {self.rst_file!r} is not a file")
+            size = path.stat().st_size
+            if size > MAX_RST_FILE:  # the native twin's limit (native/controller/rst_json.c)
+                raise ValueError(f"rst_file = {self.rst_file!r} is not a valid RST design: file of {size} bytes "
+                                 f"is larger than the {MAX_RST_FILE} accepted")
             try:
                 rst = load_design(path)
             except (ValueError, KeyError, TypeError) as err:
                 raise ValueError(f"rst_file = {self.rst_file!r} is not a valid RST design: {err}") from err
+            except RecursionError:  # json's parser recurses: a hostile nesting depth
+                raise ValueError(f"rst_file = {self.rst_file!r} is not a valid RST design: Nesting too deep") from None
             from orthoglide_control.analysis import closed_loop_poles
 
             worst = max(abs(complex(z)) for z in closed_loop_poles(rst, delay=int(self.loop_delay_steps)))

@@ -148,6 +148,9 @@ class DescribedSlave(Fmi2Slave):
     def do_step(self, current_time: float, step_size: float) -> bool:
         if self._failure is not None:
             return self.reject_step(f"cannot step: {self._failure}")
+        if not (math.isfinite(step_size) and step_size > 0.0):  # the native layer's check and message
+            return self.reject_step(f"{self.__class__.__name__} '{self.instance_name}': communication step size "
+                                    f"{step_size:g} s must be finite and > 0")
         try:
             self.step(current_time, step_size)
         except ValueError as err:

@@ -9,10 +9,17 @@
  *   fmu_host misuse <library> <guid> <resource-uri> <bad-parameter vr> <bad value> <input vr> <output vr>
  *       call every entry point wrongly and print one line "<case> <status>" per call, then the
  *       messages the FMU logged ("log <status> <message>").
+ *   fmu_host hostile <library> <guid> <resource-uri> <h> [i:vr ...] [p:vr ...] [n:vr ...] [o:vr ...]
+ *       bad values and step sizes, each case from fmi2Reset: every Real input i and Real parameter
+ *       p set to NaN, +Inf, -Inf, 1e308 and -1e308, every Integer parameter n to INT_MIN, -1 and
+ *       INT_MAX (a parameter before initialisation, an input in Step Mode), then the Real outputs
+ *       o read, a step of h, o read again; then steps of 0, -h, NaN, Inf and 1e9 s. One line per
+ *       call, "<case> <call> <status> <outputs finite> <messages logged>", then the messages.
  *
  * Exit code 0 when the library loaded and every call returned (a crash or a sanitizer report is
  * what the tests look for), 2 for a usage error.
  */
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -292,10 +299,112 @@ static int misuse(int argc, char **argv)
     return 0;
 }
 
+/* ---- hostile: bad values and step sizes, each case from a reset instance ------------------- */
+
+static const double HOSTILE_REALS[] = {NAN, INFINITY, -INFINITY, 1e308, -1e308};
+static const int HOSTILE_INTEGERS[] = {INT_MIN, -1, INT_MAX};
+
+/* the Real outputs in `ov`, read: one line "<case> <call> <status> <finite> <messages logged>" */
+static void read_outputs(const char *label, fmi2Component c, const fmi2ValueReference *ov, size_t no)
+{
+    double out[MAX_VARIABLES];
+    int before = n_logged, finite = 1;
+    size_t j;
+    fmi2Status status = F.get_real(c, ov, no, out);
+    for (j = 0; j < no; j++) {
+        finite &= isfinite(out[j]) != 0;
+    }
+    printf("%s get %d %d %d\n", label, (int)status, finite, n_logged - before);
+}
+
+#define REPORTED(label, call_name, expr)                                                  \
+    do {                                                                                  \
+        int before_ = n_logged;                                                           \
+        int status_ = (int)(expr);                                                        \
+        printf("%s %s %d 1 %d\n", label, call_name, status_, n_logged - before_);         \
+    } while (0)
+
+/* reset, set up and (unless `value` goes to an input) initialise; the bad value is set where a
+ * host may set it: a parameter before initialisation, an input in Step Mode; then read, step h,
+ * read */
+static void hostile_case(fmi2Component c, const char *label, char kind, fmi2ValueReference vr, double real,
+                         int integer, double h, const fmi2ValueReference *ov, size_t no)
+{
+    n_logged = 0;
+    F.reset(c);
+    F.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+    if (kind == 'p') {
+        REPORTED(label, "set", F.set_real(c, &vr, 1, &real));
+    } else if (kind == 'n') {
+        REPORTED(label, "set", F.set_integer(c, &vr, 1, &integer));
+    }
+    REPORTED(label, "enter", F.enter(c));
+    REPORTED(label, "exit", F.exit_init(c));
+    if (kind == 'i') {
+        REPORTED(label, "set", F.set_real(c, &vr, 1, &real));
+    }
+    read_outputs(label, c, ov, no);
+    REPORTED(label, "step", F.do_step(c, 0.0, h, fmi2True));
+    read_outputs(label, c, ov, no);
+    print_log();
+}
+
+static int hostile(int argc, char **argv)
+{
+    fmi2ValueReference vars[MAX_VARIABLES], ov[MAX_VARIABLES];
+    char kinds[MAX_VARIABLES], label[64];
+    const double steps[] = {0.0, -2.5e-3, NAN, INFINITY, 1e9};
+    size_t nv = 0, no = 0, i, j;
+    double h;
+    int a;
+    fmi2Component c;
+    if (argc < 6) {
+        return 2;
+    }
+    h = atof(argv[5]);
+    for (a = 6; a < argc && nv < MAX_VARIABLES && no < MAX_VARIABLES; a++) {
+        unsigned vr;
+        char kind;
+        if (sscanf(argv[a], "%c:%u", &kind, &vr) != 2 || strchr("ipno", kind) == NULL) {
+            fprintf(stderr, "bad argument %s\n", argv[a]);
+            return 2;
+        }
+        if (kind == 'o') {
+            ov[no++] = vr;
+        } else {
+            kinds[nv] = kind;
+            vars[nv++] = vr;
+        }
+    }
+    c = F.instantiate("host", fmi2CoSimulation, argv[3], argv[4], &CALLBACKS, fmi2False, fmi2False);
+    if (c == NULL) {
+        print_log();
+        return 1;
+    }
+    for (i = 0; i < nv; i++) {
+        size_t n = kinds[i] == 'n' ? sizeof HOSTILE_INTEGERS / sizeof HOSTILE_INTEGERS[0]
+                                   : sizeof HOSTILE_REALS / sizeof HOSTILE_REALS[0];
+        for (j = 0; j < n; j++) {
+            if (kinds[i] == 'n') {
+                snprintf(label, sizeof label, "%c:%u=%d", kinds[i], (unsigned)vars[i], HOSTILE_INTEGERS[j]);
+            } else {
+                snprintf(label, sizeof label, "%c:%u=%g", kinds[i], (unsigned)vars[i], HOSTILE_REALS[j]);
+            }
+            hostile_case(c, label, kinds[i], vars[i], HOSTILE_REALS[j % 5], HOSTILE_INTEGERS[j % 3], h, ov, no);
+        }
+    }
+    for (j = 0; j < sizeof steps / sizeof steps[0]; j++) {
+        snprintf(label, sizeof label, "h=%g", steps[j]);
+        hostile_case(c, label, 's', 0, 0.0, 0, steps[j], ov, no);
+    }
+    F.free_instance(c);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3 || !load(argv[2])) {
-        fprintf(stderr, "usage: fmu_host run|misuse <library> <guid> <resource-uri> ...\n");
+        fprintf(stderr, "usage: fmu_host run|misuse|hostile <library> <guid> <resource-uri> ...\n");
         return 2;
     }
     if (strcmp(argv[1], "run") == 0) {
@@ -303,6 +412,9 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "misuse") == 0) {
         return misuse(argc, argv);
+    }
+    if (strcmp(argv[1], "hostile") == 0) {
+        return hostile(argc, argv);
     }
     return 2;
 }

@@ -169,3 +169,46 @@ def test_sanitized_model_steps_like_the_shipped_binary(sanitized, native_fmu_dir
     assert len(rows) == 41 and all(math.isfinite(x) for row in rows for x in row)
     assert rows[-1] != rows[0]  # the model did something in 40 steps
     assert shipped.stdout == sanitized_run.stdout
+
+
+# -- bad values and step sizes (the bad-input suite of the native FMUs, under the sanitizers) ------
+
+def hostile_arguments(md) -> list[str]:
+    """fmu_host hostile's variables: every Real input and Real/Integer parameter, the Real outputs."""
+    args = []
+    for v in md.modelVariables:
+        if v.causality == "input" and v.type == "Real":
+            args.append(f"i:{v.valueReference}")
+        elif v.causality == "parameter" and v.type in ("Real", "Integer"):
+            args.append(f"{'p' if v.type == 'Real' else 'n'}:{v.valueReference}")
+        elif v.causality == "output" and v.type == "Real":
+            args.append(f"o:{v.valueReference}")
+    return args
+
+
+def parse_hostile(stdout: str) -> list[tuple[str, str, int, int, list[str]]]:
+    """(case, call, status, outputs finite, messages that call logged) per call of the run."""
+    calls, pending = [], []
+    for line in stdout.splitlines():
+        if line.startswith("log "):
+            pending.append(line)
+            continue
+        case, call, status, finite, logged = line.rsplit(" ", 4)
+        calls.append([case, call, int(status), int(finite), int(logged)])
+    return calls
+
+
+def test_bad_values_never_give_ok_with_a_non_finite_output(sanitized):
+    host, library, guid, uri, md = sanitized
+    result = _run(host, "hostile", library, guid, uri, "2.5e-3", *hostile_arguments(md))
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr[-3000:]
+    calls = parse_hostile(result.stdout)
+    cases = {c[0] for c in calls}
+    assert len(cases) >= 5 * 3 + 5 and any(c.startswith("h=1e+09") for c in cases)
+    ok_not_finite = [c for c in calls if c[1] == "get" and c[2] == OK and not c[3]]
+    assert ok_not_finite == []  # no OK status with a non-finite output
+    silent = [c for c in calls if c[2] != OK and c[4] == 0]
+    assert silent == []  # every refusal logged
+    steps = {c[0]: c[2] for c in calls if c[1] == "step" and c[0].startswith("h=")}
+    assert all(status != OK for status in steps.values()), steps  # 0, < 0, NaN, Inf and 1e9 s
