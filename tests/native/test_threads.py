@@ -1,8 +1,8 @@
 """FMU instances share no mutable state: two instances of each native model, initialised and
 stepped at the same time in two threads, under ThreadSanitizer (the model and the FMI 2 layer
 compiled from the FMU's own sources with -fsanitize=thread, host tests/native/thread_host.c), give
-no report and equal outputs; and no shipped binary, FMI 2.0 or 3.0, has writable static data of
-its own (a function-static cache, a global), which is what the FMI 3 layer's state would be."""
+no report and equal outputs; and no C file of any FMU's sources, FMI 2.0 or 3.0 (its layer too),
+compiles to writable static data (a function-static cache, a global)."""
 
 from __future__ import annotations
 
@@ -21,9 +21,6 @@ from native_fmus.compiler import find_c_compiler
 HOST = Path(__file__).with_name("thread_host.c")
 TSAN = ["-fsanitize=thread", "-O1", "-g", "-fno-omit-frame-pointer"]
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
-# what the C runtime itself puts in .bss/.data (crtstuff), not the model's state
-RUNTIME_SYMBOLS = {"completed.0", "__TMC_END__", "__dso_handle", "_DYNAMIC", "_GLOBAL_OFFSET_TABLE_",
-                   "__frame_dummy_init_array_entry", "__do_global_dtors_aux_fini_array_entry"}
 
 
 @pytest.fixture(scope="module")
@@ -66,24 +63,28 @@ def test_two_instances_in_two_threads_share_nothing(native_fmu_dir, tsan_host, t
     assert first.split()[1:] == second.split()[1:]  # the same outputs in both instances
 
 
-def _writable_objects(fmu: Path, member: str, folder: Path) -> list[str]:
-    """Data objects of the binary in a writable section (.data, .bss), the C runtime's aside.
-    Const tables that need relocations (arrays of string pointers) are in .data.rel.ro, read-only
+def _writable_objects(fmu: Path, folder: Path) -> dict[str, list[str]]:
+    """Per C file of the FMU's sources/, the data objects the compiler put in a writable section
+    (.data, .bss, common): compiled here, since the shipped binaries carry no symbol table.
+    Const tables that need relocations (arrays of string pointers) go to .data.rel.ro, read-only
     once loaded, and are not state."""
     with zipfile.ZipFile(fmu) as archive:
-        path = Path(archive.extract(member, folder))
-    table = subprocess.run(["objdump", "-t", str(path)], check=True, capture_output=True, text=True).stdout
-    found = []
-    for line in table.splitlines():
-        match = re.search(r"\sO\s+(\.data|\.bss)\s+[0-9a-f]+\s+(\S+)$", line)
-        if match and match.group(2) not in RUNTIME_SYMBOLS:
-            found.append(match.group(2))
-    return sorted(found)
+        archive.extractall(folder)
+    sources = folder / "sources"
+    found = {}
+    for source in sorted(sources.glob("*.c")):
+        obj = folder / f"{source.stem}.o"
+        subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-fPIC", "-I.", "-c", "-o", str(obj), source.name],
+                       cwd=sources, check=True, capture_output=True, text=True)
+        table = subprocess.run(["objdump", "-t", str(obj)], check=True, capture_output=True, text=True).stdout
+        objects = [m.group(2) for m in re.finditer(r"\sO\s+(\.data|\.bss|\*COM\*)\s+[0-9a-f]+\s+(\S+)$", table, re.M)]
+        if objects:
+            found[source.name] = sorted(objects)
+    return found
 
 
 @pytest.mark.parametrize("fmi", ["2.0", "3.0"])
-def test_no_binary_keeps_writable_static_data(native_fmu_dir, native_fmi3_fmu_dir, tmp_path, fmi):
-    folder, platform = (native_fmu_dir, "linux64") if fmi == "2.0" else (native_fmi3_fmu_dir, "x86_64-linux")
-    found = {model: _writable_objects(folder / f"{model}.fmu", f"binaries/{platform}/{model}.so", tmp_path / model)
-             for model in MODELS}
-    assert found == {model: [] for model in MODELS}
+@pytest.mark.parametrize("model", MODELS)
+def test_no_source_keeps_writable_static_data(native_fmu_dir, native_fmi3_fmu_dir, tmp_path, fmi, model):
+    folder = native_fmu_dir if fmi == "2.0" else native_fmi3_fmu_dir
+    assert _writable_objects(folder / f"{model}.fmu", tmp_path) == {}
