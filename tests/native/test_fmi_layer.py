@@ -200,7 +200,7 @@ def parse_hostile(stdout: str) -> list[tuple[str, str, int, int, list[str]]]:
 
 def test_bad_values_never_give_ok_with_a_non_finite_output(sanitized):
     host, library, guid, uri, md = sanitized
-    result = _run(host, "hostile", library, guid, uri, "2.5e-3", *hostile_arguments(md))
+    result = run_host(host, "hostile", library, guid, uri, "2.5e-3", *hostile_arguments(md))
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr[-3000:]
     calls = parse_hostile(result.stdout)
