@@ -30,6 +30,7 @@ from .model_descriptions import model_description
 from .parameter_types import convert_parameter
 from .prototypes import memoized
 from .raw_access import RawAccess
+from .errors import FmuError
 
 __all__ = ["FmuComponent", "FmuError", "STATUS_LABELS", "REAL_TYPES", "INTEGER_TYPES"]
 
@@ -52,33 +53,6 @@ _CALLS = {
 _FMU2Slave, _FMU3Slave = memoized(FMU2Slave), memoized(FMU3Slave)  # FMPy's, loading faster (.prototypes)
 _libc = cdll.LoadLibrary(find_library("c"))
 _libc.calloc.restype = c_void_p
-
-
-class FmuError(RuntimeError):
-    """An FMI call failed or an FMU is unusable; the message names component, call and time.
-
-    Parameters
-    ----------
-    component : str
-        Name of the component.
-    call : str
-        The FMI call that failed (or ``"load"``).
-    time : float or None
-        Simulation time of the failure [s], None before the experiment.
-    detail : str
-        What went wrong.
-    log : sequence of str
-        The FMU's log; its last 8 lines join the message.
-    """
-
-    def __init__(self, component: str, call: str, time: float | None, detail: str, log: Sequence[str] = ()):
-        where = f" at t = {time:.6g} s" if time is not None else ""
-        text = f"{component}: {call} failed{where}: {detail}"
-        if log:
-            text += "\n  FMU log:\n    " + "\n    ".join(log[-8:])
-        super().__init__(text)
-        self.component, self.call, self.time, self.detail = component, call, time, detail
-        self.log = list(log)
 
 
 class FmuComponent(RawAccess):

@@ -21,6 +21,7 @@ String         str                                                    str
 from __future__ import annotations
 
 import math
+from .errors import ParameterTypeError
 
 __all__ = ["ParameterTypeError", "convert_parameter", "INT32_MIN", "INT32_MAX"]
 
@@ -35,10 +36,6 @@ _EXPECTED = {
     "Boolean": "true or false",
     "String": "a string",
 }
-
-
-class ParameterTypeError(ValueError):
-    """A parameter value does not fit the FMI type its FMU declares."""
 
 
 def _fail(label: str, value, fmi_type: str):
@@ -85,7 +82,7 @@ def convert_parameter(label: str, value, fmi_type: str):
     >>> convert_parameter("plant.seed", "abc", "Integer")
     Traceback (most recent call last):
     ...
-    orchestration.parameter_types.ParameterTypeError: parameter plant.seed = 'abc' does not fit its FMI type Integer: expected an integer in [-2147483648, 2147483647]
+    orchestration.errors.ParameterTypeError: parameter plant.seed = 'abc' does not fit its FMI type Integer: expected an integer in [-2147483648, 2147483647]
     """
     if fmi_type in ("Real", "Float64"):
         if isinstance(value, str):

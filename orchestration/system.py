@@ -8,14 +8,11 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
+from .errors import SpecError
 
 __all__ = ["ComponentSpec", "Connection", "SystemSpec", "SpecError"]
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-
-
-class SpecError(ValueError):
-    """A system description is malformed (the message names the offending entry)."""
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ MODULES = [
     "orthoglide_control.rst", "orthoglide_control.ctc", "orthoglide_control.gpc",
     "orthoglide_control.computed_torque", "orthoglide_control.frequency", "orthoglide.analysis.metrics",
     "orthoglide.analysis.force_metrics", "orthoglide.analysis.load_step",
-    "orchestration.parameter_types",
+    "orchestration.parameter_types", "orthoglide_errors",
 ]
 
 

@@ -16,7 +16,7 @@ from typing import Iterable
 __all__ = ["BUILD_INFO_FILE", "BUNDLED_PACKAGES", "source_hash", "loaded_source_hash", "check_same_build"]
 
 BUILD_INFO_FILE = "orthoglide_build.json"
-BUNDLED_PACKAGES = ("orthoglide_model", "orthoglide_control", "fmu_support")
+BUNDLED_PACKAGES = ("orthoglide_errors", "orthoglide_model", "orthoglide_control", "fmu_support")
 
 _cache: dict[str, str] = {}
 

@@ -34,6 +34,7 @@ from .ls_ref import references_hash, write_ls_ref
 from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
 from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target
 from .robot_constants import HEADER as ROBOT_HEADER, robot_header
+from .errors import NativeBuildError
 
 __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_source_hash", "stage_sources",
            "BUILD_INFO_FILE", "FMI2_HEADERS", "FmiVariant", "FMI2"]
@@ -41,10 +42,6 @@ __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_
 BUILD_INFO_FILE = "orthoglide_build.json"  # same name as fmu_support.build_info.BUILD_INFO_FILE
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 _SHARED_FOLDERS = ("include", "fmi2", "common")
-
-
-class NativeBuildError(RuntimeError):
-    """A native FMU could not be built or does not validate."""
 
 
 def _fmi_header_dir() -> Path:

@@ -19,6 +19,7 @@ import shutil
 import subprocess
 from pathlib import Path
 from typing import Sequence
+from .errors import CompileError
 
 __all__ = ["CompileError", "COMMON_FLAGS", "WARNINGS", "compile_linux64", "MINGW",
            "compiler_line", "find_c_compiler"]
@@ -26,10 +27,6 @@ __all__ = ["CompileError", "COMMON_FLAGS", "WARNINGS", "compile_linux64", "MINGW
 COMMON_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off")
 WARNINGS = ("-Wall", "-Wextra", "-Wpedantic", "-Werror")
 MINGW = "x86_64-w64-mingw32-gcc"
-
-
-class CompileError(RuntimeError):
-    """The C compiler failed (the message holds its output)."""
 
 
 def find_c_compiler() -> str | None:

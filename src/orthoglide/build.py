@@ -28,14 +28,11 @@ from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_has
 from fmu_support.loader import PATCH, SDIST, LoaderError, install_loader, loader_library, supported
 from fmu_support.loader.shim import SOURCE as SHIM_SOURCE
 from native_fmus.ls_ref import add_ls_ref, references_hash
+from .errors import BuildError
 
 __all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "BuildError", "SRC_ROOT"]
 
 SRC_ROOT = Path(fmu_support.__file__).resolve().parent.parent
-
-
-class BuildError(RuntimeError):
-    """An FMU could not be built or does not validate."""
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ import numpy as np
 
 from .gpc import carima_double_integrator
 from .rst import RstController
+from .errors import UnstableDesignError
 
 __all__ = ["UnstableDesignError", "LoopAnalysis", "characteristic_polynomial", "closed_loop_poles",
            "is_stable", "check_stable", "open_loop", "closed_loop", "margins", "frequency_response",
@@ -30,10 +31,6 @@ __all__ = ["UnstableDesignError", "LoopAnalysis", "characteristic_polynomial", "
 
 #: Closed-loop poles with |z| >= 1 - STABILITY_TOLERANCE count as unstable.
 STABILITY_TOLERANCE = 1e-9
-
-
-class UnstableDesignError(ValueError):
-    """An RST design has a closed-loop pole on or outside the unit circle."""
 
 
 def _model(rst, A, B):

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from .rst import RstController
+from .errors import YoulaDesignError
 
 __all__ = ["YoulaDesignError", "youla_robustify", "YoulaProblem", "youla_problem", "envelope",
            "noise_realisation", "DEFAULT_YD_UPPER", "DEFAULT_YD_LOWER"]
@@ -32,10 +33,6 @@ __all__ = ["YoulaDesignError", "youla_robustify", "YoulaProblem", "youla_problem
 DEFAULT_YD_UPPER = ((0.006, 1.0), (0.030, 0.6), (0.090, 0.15), (math.inf, 0.02))
 #: Lower envelope of the y/d step response, same layout.
 DEFAULT_YD_LOWER = ((0.060, -0.6), (0.090, -0.15), (math.inf, -0.02))
-
-
-class YoulaDesignError(ValueError):
-    """The robustification problem is infeasible or the solver failed."""
 
 
 def _poly(*factors) -> np.ndarray:

@@ -9,12 +9,9 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 from fmpy.util import validate_signal
+from ..errors import CompareError
 
 __all__ = ["ColumnComparison", "compare_files", "CompareError", "load_result"]
-
-
-class CompareError(ValueError):
-    """The files cannot be compared (missing file, malformed CSV, missing columns, other grid)."""
 
 
 @dataclass(frozen=True)

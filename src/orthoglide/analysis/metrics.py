@@ -33,6 +33,7 @@ from typing import Iterable
 
 import numpy as np
 import pandas as pd
+from ..errors import MissingColumnsError
 
 __all__ = [
     "AXES",
@@ -55,10 +56,6 @@ __all__ = [
 AXES: tuple[int, int, int] = (1, 2, 3)
 #: Name of the time column [s].
 TIME = "time"
-
-
-class MissingColumnsError(ValueError):
-    """A result DataFrame lacks columns that a metric or plot needs."""
 
 
 def q_ref_columns() -> list[str]:

@@ -43,6 +43,7 @@ from pathlib import Path
 from fmpy import read_model_description
 
 from ..simulation.scenarios import SAMPLE_TIME, Scenario, build_system
+from ..errors import ContainerError
 
 __all__ = ["CONTAINER_EXCHANGE", "PASSED_PARAMETERS", "OUTPUTS", "ContainerError", "export_fmu", "EXPORT_INFO"]
 
@@ -54,10 +55,6 @@ OUTPUTS = (tuple(("plant", n) for n in ("x", "y", "z", "q_1", "q_2", "q_3"))
            + tuple(("controller", f"force_{i}") for i in (1, 2, 3)))
 EXPORT_INFO = "resources/orthoglide_export.json"
 _ERROR_NOTE = " The joint error is e_i = trajectory.q_ref_i - plant.q_i [m] (not an output: the container cannot subtract)."
-
-
-class ContainerError(ValueError):
-    """The closed-loop FMU cannot be written (the message names the file and the problem)."""
 
 
 def _text(value) -> str:

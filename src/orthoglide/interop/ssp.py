@@ -34,6 +34,7 @@ from xml.sax.saxutils import quoteattr
 from fmpy import read_model_description
 
 from ..simulation.scenarios import SAMPLE_TIME, Scenario, build_system
+from ..errors import SspError
 
 __all__ = ["HOSTS", "HOST_EXCHANGE", "export_ssp", "read_ssp", "SspSystem", "SspError", "PARAMETER_SET"]
 
@@ -50,10 +51,6 @@ PARAMETER_SET = "default"
 ORTHOGLIDE_ANNOTATION = "org.orthoglide-fmi.export"
 OSP_ANNOTATION = "com.opensimulationplatform"
 _BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-
-
-class SspError(ValueError):
-    """An SSP cannot be written or read (the message names the file and the problem)."""
 
 
 @dataclass(frozen=True)

@@ -14,16 +14,9 @@ from orchestration import ComponentPool, FmuError, Master, SimulationResult
 from orchestration.results import ensure_writable_folder
 
 from .scenarios import SAMPLE_TIME, Scenario, build_system
+from ..errors import RunRejected, RunFailed
 
 __all__ = ["run_scenario", "run_system", "RunFailed", "RunRejected", "provenance"]
-
-
-class RunFailed(RuntimeError):
-    """The co-simulation stopped on an FMU error; the partial result was written."""
-
-
-class RunRejected(ValueError):
-    """An FMU refused the configuration (at initialisation or at the first step): a usage error."""
 
 
 def _file_hash(path: Path) -> str:

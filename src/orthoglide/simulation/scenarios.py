@@ -20,6 +20,7 @@ from orchestration import ComponentSpec, Connection, SystemSpec
 from orchestration.model_descriptions import model_description
 from orchestration.parameter_types import convert_parameter
 from orthoglide_control.sampling import PREVIEW_STEPS, SAMPLE_TIME  # Te [s], as the FMUs declare it
+from ..errors import ScenarioError
 
 __all__ = ["Scenario", "PAPER_UNCERTAINTY", "CONTROLLER_FMUS", "TRAJECTORIES", "build_system",
            "parse_param", "ScenarioError", "STANDARD_INPUTS", "STANDARD_OUTPUTS"]
@@ -41,10 +42,6 @@ PAPER_UNCERTAINTY: Mapping[str, float] = {
     "leg_length_error_2": -1.5e-4,   # [m]
     "leg_length_error_3": 1.0e-4,    # [m]
 }
-
-
-class ScenarioError(ValueError):
-    """A scenario setting is invalid (the message names it, its value and what is allowed)."""
 
 
 @dataclass(frozen=True)

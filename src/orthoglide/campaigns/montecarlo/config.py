@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from .draws import PARAMETER_RANGES, Sample, draw_sample
+from ...errors import MonteCarloError, ClusterError, SchedulerLost
 
 __all__ = ["METRICS", "TRACKING_TRAJECTORIES", "DEFAULT_OUT", "MonteCarloConfig", "MonteCarloError",
            "ClusterError", "SchedulerLost", "CampaignInterrupted", "check_scheduler_address", "parse_range"]
@@ -21,18 +22,6 @@ METRICS = ("rmse_m", "max_error_m", "force_noise_rms_N", "force_peak_N", "load_p
 TRACKING_TRAJECTORIES = ("triangle", "circle")
 DEFAULT_OUT = "results/montecarlo"
 _SCHEDULER = re.compile(r"^(?P<scheme>tcp|tls)://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(?P<port>\d+)$")
-
-
-class MonteCarloError(ValueError):
-    """A campaign setting is invalid (the message names the setting, its value and what is allowed)."""
-
-
-class ClusterError(RuntimeError):
-    """The Dask cluster could not be started, or failed the campaign (no worker, a bad worker)."""
-
-
-class SchedulerLost(ClusterError):
-    """The client lost its scheduler mid-campaign (the finished tasks are on disk)."""
 
 
 class CampaignInterrupted(KeyboardInterrupt):

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Mapping
 
 from .config import ClusterError
+from ...errors import WorkerEnvironmentError
 
 __all__ = ["PACKAGES", "LIBRARIES", "WorkerEnvironmentError", "describe_environment", "environment_mismatch",
            "describe_differences", "ADVICE"]
@@ -32,10 +33,6 @@ ADVICE = ("install the client's build of orthoglide-fmi on every worker (`pip in
           "same library versions; docs/cluster.md)")
 
 _OWN: dict[str, str] = {}  # this process' identity, computed once
-
-
-class WorkerEnvironmentError(ClusterError):
-    """A worker cannot run the campaign: the package is missing or differs from the client's."""
 
 
 def is_fmu_resources(entry: str) -> bool:

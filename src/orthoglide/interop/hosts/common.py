@@ -24,23 +24,12 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from orchestration import write_result
+from ...errors import HostError
 
 __all__ = ["HostError", "HostRun", "host_environment", "clean_environment", "run_process", "read_system",
            "write_host_result", "host_scratch", "DEFAULT_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 600.0  # [s] wall-clock limit of one host run
-
-
-class HostError(RuntimeError):
-    """A host is missing, crashed, reported an error, timed out or wrote an unusable result."""
-
-    def __init__(self, host: str, message: str, log: str = ""):
-        text = f"{host}: {message}"
-        if log.strip():
-            tail = "\n    ".join(log.strip().splitlines()[-15:])
-            text += f"\n  host output (last lines):\n    {tail}"
-        super().__init__(text)
-        self.host, self.message, self.log = host, message, log
 
 
 @dataclass

@@ -1,0 +1,18 @@
+"""The errors of the design library (orthoglide_control).
+
+Each derives from :class:`orthoglide_errors.OrthoglideError`.
+"""
+
+from __future__ import annotations
+
+from orthoglide_errors import OrthoglideError
+
+__all__ = ["UnstableDesignError", "YoulaDesignError"]
+
+
+class UnstableDesignError(OrthoglideError, ValueError):
+    """An RST design has a closed-loop pole on or outside the unit circle."""
+
+
+class YoulaDesignError(OrthoglideError, ValueError):
+    """The robustification problem is infeasible or the solver failed."""
