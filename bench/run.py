@@ -137,8 +137,8 @@ def native_against_python(repeat: int) -> dict:
             # native FMUs the loop is below the noise of the fixed cost here, see master_floor instead
             "python_us_per_step": python[c]["us_per_step_master"]}
     # the master's own floor: the same loop over pass-through FMUs, both unzipped once, 20 s simulated
-    # (8000 steps: the loop, not the instantiation, is measured); for the Python loop (the issue's
-    # figure) and for the C loop (loop="auto" runs it), where the FMUs' own arithmetic dominates
+    # (8000 steps: the loop, not the instantiation, is measured); for the Python loop (the figure
+    # compared with the pass-through floor) and for the C loop (loop="auto" runs it), where the FMUs' own arithmetic dominates
     with tempfile.TemporaryDirectory() as tmp:
         passthrough = passthrough_fmus(Path(tmp))
         for key, kind in (("master_floor", "python"), ("master_floor_c_loop", "c")):

@@ -3,7 +3,7 @@
  * Twin of src/trajectory_fmu/TrajectoryGenerator.py. No inputs; the outputs at the communication
  * point t_k = t0 + k Te are the platform reference p(k Te) [m], q_ref = IGM(p(k Te)) [m] and the
  * preview q_ref_preview = IGM(p((k + preview_steps) Te)) [m] for the controllers' reference FIFO
- * (DESIGN.md §4). The figure (trajectory_path.c) and its feasibility check (feasibility.c) are
+ * (docs/design.md §5). The figure (trajectory_path.c) and its feasibility check (feasibility.c) are
  * plain C without FMI; this file only maps the FMU variables onto them. */
 #include <math.h>
 #include <stdio.h>

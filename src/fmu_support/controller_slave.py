@@ -4,7 +4,7 @@ Thin layer over :class:`orthoglide_control.computed_torque.ComputedTorqueControl
 polynomials come from the FMU's resources (``rst_designs/<controller>_delay<d>.json``, written by
 ``orthoglide build`` from the offline design library) or from a user file (``rst_file``).
 
-Direct feedthrough (DESIGN.md §4): an output read after inputs were set at a communication point
+Direct feedthrough (docs/design.md §6): an output read after inputs were set at a communication point
 is the control law evaluated on those inputs (pure); ``do_step`` commits that sample. An output
 read after ``do_step`` and before any new input (what a Jacobi host does) is the last committed
 sample, so such a host sees the same control sequence one sample later.

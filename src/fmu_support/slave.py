@@ -3,7 +3,7 @@ modelDescription (units, ranges, descriptions, ModelStructure with dependencies)
 validation that names the parameter through the FMU logger before failing.
 
 pythonfmu 0.7.0 writes no units, no InitialUnknowns and no dependencies; :meth:`to_xml` adds them
-at build time so that ``fmpy validate`` reports no problem (DESIGN.md §4).
+at build time so that ``fmpy validate`` reports no problem (docs/pythonfmu.md).
 """
 
 from __future__ import annotations

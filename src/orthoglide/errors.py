@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["BuildError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError"]
+__all__ = ["BuildError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
 
 
 class BuildError(OrthoglideError, RuntimeError):
@@ -71,3 +71,7 @@ class SchedulerLost(ClusterError):
 
 class WorkerEnvironmentError(ClusterError):
     """A worker cannot run the campaign: the package is missing or differs from the client's."""
+
+
+class ReferenceRunError(OrthoglideError, RuntimeError):
+    """A reference cannot be made (the run did not cover its experiment)."""

@@ -4,7 +4,7 @@ Mechanical model (physically consistent, energy-conserving):
 
 - per axis a carriage plus the reflected rotor/screw inertia, ``m_a``, translating along e_i; only
   the carriage ``m_c`` has weight: the reflected mass is the rotor's and the screw's rotary inertia
-  seen along the axis, and they do not rise with the carriage (DESIGN.md §2);
+  seen along the axis, and they do not rise with the carriage (docs/design.md §4);
 - per leg a slender bar of mass ``m_l`` between the carriage B_i = q_i e_i and the platform C = p,
   kinetic energy ``m_l/6 (v_B² + v_B·v_C + v_C²)``, centre of mass at mid-length;
 - the platform (with tool and the optional extra load) of mass ``m_p``;
@@ -17,7 +17,7 @@ dynamics of eq. 20, ``p̈ = A_p⁻¹ [J⁻ᵀ Γ - h_p]``, with
 ``A_p = m_q KᵀK + μ (K + Kᵀ) + m_P I`` and ``h_p = Kᵀ(m_q c + F_f - G_q) + μ c - G_p``, c from eq. 19.
 In actuator space (eq. 1), ``Γ = A(q) q̈ + h(q, q̇)`` with ``A = m_q I + μ (J + Jᵀ) + m_P JᵀJ``.
 
-Scalar float math on 3-tuples: this is the plant's right-hand side (hot path, DESIGN.md §5).
+Scalar float math on 3-tuples: this is the plant's right-hand side (hot path, docs/design.md §9).
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def friction_force(qd: Sequence[float], params: RobotParameters) -> Vec3:
     """Actuator friction F_f [N] opposing q̇ [m/s]: ``f_v q̇ + f_c tanh(q̇ / v_ε)``.
 
     The Coulomb term is smoothed by tanh so that the right-hand side stays continuous; its slope at
-    rest, f_c/v_ε, sets the stiffness of the plant (DESIGN.md §2).
+    rest, f_c/v_ε, sets the stiffness of the plant (docs/design.md §4).
 
     Parameters
     ----------

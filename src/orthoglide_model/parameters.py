@@ -7,7 +7,7 @@ exactly onto that joint range (q_max = c + 0.1 + L, q_min = c - 0.1 + sqrt(L² -
 
 Dynamics: the identified parameters of Guegan, Khalil & Lemoine (2003) are not public in a form we
 could read; the masses and frictions below are PROPOSED values sized to fit the prototype's 400 N
-nominal force, 20 m/s² and 1.2 m/s (see DESIGN.md §2).
+nominal force, 20 m/s² and 1.2 m/s (see docs/design.md §4).
 """
 
 from __future__ import annotations

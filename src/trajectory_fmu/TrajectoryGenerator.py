@@ -4,7 +4,7 @@ Thin wrapper over :mod:`orthoglide_model.trajectories`. No inputs; the outputs a
 communication point t_k = t0 + k Te (k counted from the experiment start t0, never accumulated)
 are the platform reference p(k Te) [m], its IGM q_ref = IGM(p(k Te)) [m] and the preview
 q_ref_preview = IGM(p((k + preview_steps) Te)) [m] that the controllers' reference FIFO takes
-(DESIGN.md §4). The trajectory clock starts at t0: the platform rests at the start point for
+(docs/design.md §5, reference preview). The trajectory clock starts at t0: the platform rests at the start point for
 start_delay, which must cover the preview so that the FIFO is filled at rest. Outputs are valid
 after fmi2ExitInitializationMode (k = 0) and after every fmi2DoStep (k + 1).
 """

@@ -149,7 +149,7 @@ def test_preview_shorter_than_the_anticipation_is_refused(fmu_dir, native_fmu_di
 
 
 def test_unstable_user_design_is_refused_with_the_python_message(twins, tmp_path):
-    # the paper's GPC is unstable with one extra sample of loop delay (|z| = 1.009, DESIGN.md §3)
+    # the paper's GPC is unstable with one extra sample of loop delay (|z| = 1.009, docs/design.md §6)
     path = tmp_path / "gpc.json"
     path.write_text(design("gpc").to_json())
     python, native = refusal_messages(twins, {"rst_file": str(path), "loop_delay_steps": 1})

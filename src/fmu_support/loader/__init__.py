@@ -40,6 +40,7 @@ import zipfile
 from pathlib import Path
 
 from . import shim
+from ..errors import LoaderError
 
 __all__ = ["LoaderError", "SDIST", "SDIST_SHA256", "PATCH", "SHIM", "loader_library", "install_loader",
            "loader_key", "supported", "fmi_headers", "build_shim"]
@@ -54,10 +55,6 @@ SHIM = "pythonfmu-shim.so"  # beside LIBRARY in the cache; in an FMU it is binar
 UNITS = ("pythonfmu/fmi2.cpp", "pythonfmu/PySlaveInstance.cpp")
 # as pythonfmu's CMake build: C++17, the stable ABI, position-independent shared library
 FLAGS = ("-std=c++17", "-O2", "-fPIC", "-shared", "-pthread", "-DPy_LIMITED_API", "-DNDEBUG")
-
-
-class LoaderError(RuntimeError):
-    """The patched loader cannot be built here (the message says what is missing)."""
 
 
 def supported() -> tuple[bool, str]:

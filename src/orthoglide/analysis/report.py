@@ -1,4 +1,4 @@
-"""REPORT.md of the paper campaign: each claim of the paper (DESIGN.md §6) beside what was
+"""REPORT.md of the paper campaign: each claim of the paper (docs/design.md §10) beside what was
 measured, the tables and the figures. A claim that does not hold is said so plainly."""
 
 from __future__ import annotations
@@ -123,7 +123,7 @@ def _claim_same_loop(loops: pd.DataFrame) -> Claim:
 
 def evaluate_claims(metrics: pd.DataFrame, disturbance: pd.DataFrame,
                     loops: pd.DataFrame | None = None) -> list[Claim]:
-    """The paper's claims (DESIGN.md §6) checked against the campaign's tables.
+    """The paper's claims (docs/design.md §10) checked against the campaign's tables.
 
     ``loops`` (:func:`orthoglide.analysis.loops.loop_table`) adds the §5.2 claim on bandwidth and damping.
     """

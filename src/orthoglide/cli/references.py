@@ -12,13 +12,13 @@ __all__ = ["add_references_parser"]
 
 
 def _cmd_references(args: argparse.Namespace) -> int:
-    from ..references import ReferenceError, check_references, update_references
+    from ..references import ReferenceRunError, check_references, update_references
     from ..simulation.runner import RunFailed
 
     if args.update:
         try:
             written = update_references(Path(args.fmus), Path(args.references), only=args.only)
-        except (ReferenceError, RunFailed) as err:  # nothing was written
+        except (ReferenceRunError, RunFailed) as err:  # nothing was written
             print(f"orthoglide references: {err}", file=sys.stderr)
             return 1
         print(f"{len(written)} file(s) written in {args.references}; rebuild the FMUs so that they carry them "

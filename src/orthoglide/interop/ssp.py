@@ -11,7 +11,7 @@ Layout of the ``.ssp`` (a zip archive)::
 
 The parameter values are exactly the start values :func:`orthoglide.simulation.scenarios.build_system`
 gives our master, for the exchange scheme of the host the SSP targets. ecos, libcosim and
-FMPy's ``simulate_ssp`` are all Jacobi hosts (DESIGN.md §4), so the export sets the controllers'
+FMPy's ``simulate_ssp`` are all Jacobi hosts (docs/design.md §6), so the export sets the controllers'
 ``loop_delay_steps`` to 1 (and one more sample of reference preview), i.e. it describes
 ``orthoglide run --exchange jacobi``. A ``--param controller.loop_delay_steps=0`` override is
 kept (it is how the documentation shows what the wrong design does in such a host).
@@ -44,7 +44,7 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
 }
-#: the exchange scheme of each supported host (DESIGN.md §4; measured, see docs/hosts/)
+#: the exchange scheme of each supported host (docs/design.md §6; measured, see docs/hosts/)
 HOST_EXCHANGE = {"ecos": "jacobi", "libcosim": "jacobi", "fmpy-ssp": "jacobi"}
 HOSTS = tuple(HOST_EXCHANGE)
 PARAMETER_SET = "default"

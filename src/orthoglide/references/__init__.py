@@ -6,10 +6,10 @@ alone in FMPy, :mod:`.closed_loop` runs the closed loop, :mod:`.suite` regenerat
 
 from native_fmus.ls_ref import REFERENCES_ROOT
 
-from .alone import Difference, ReferenceError, check_model, embedded_references
+from .alone import Difference, ReferenceRunError, check_model, embedded_references
 from .experiments import CLOSED_LOOP, CLOSED_LOOP_COLUMNS, MODEL_REFERENCES, model_reference
 from .suite import FLAVOURS, check_references, reference_names, update_references
 
-__all__ = ["REFERENCES_ROOT", "Difference", "ReferenceError", "check_model", "embedded_references", "CLOSED_LOOP",
+__all__ = ["REFERENCES_ROOT", "Difference", "ReferenceRunError", "check_model", "embedded_references", "CLOSED_LOOP",
            "CLOSED_LOOP_COLUMNS", "MODEL_REFERENCES", "model_reference", "FLAVOURS", "check_references",
            "reference_names", "update_references"]

@@ -28,13 +28,10 @@ from orchestration.results import write_result
 
 from ..analysis.compare import CompareError, compare_files
 from .experiments import DRIVEN_OUT, IN, OUT, ModelReference
+from ..errors import ReferenceRunError
 
-__all__ = ["ReferenceError", "Difference", "simulate_alone", "driven_inputs", "write_csv", "write_model_references",
+__all__ = ["ReferenceRunError", "Difference", "simulate_alone", "driven_inputs", "write_csv", "write_model_references",
            "compare_csv", "check_model", "embedded_references"]
-
-
-class ReferenceError(RuntimeError):
-    """A reference cannot be made (the run did not cover its experiment)."""
 
 
 @dataclass(frozen=True)
@@ -91,7 +88,7 @@ def simulate_alone(fmu: Path, entry: ModelReference, input_csv: Path | None = No
 def _checked(fmu: Path, rows: np.ndarray) -> np.ndarray:
     stop = float(read_model_description(str(fmu)).defaultExperiment.stopTime)
     if not math.isclose(rows[-1, 0], stop, rel_tol=0, abs_tol=1e-9) or not np.all(np.isfinite(rows)):
-        raise ReferenceError(f"{fmu}: the run alone ended at t = {rows[-1, 0]:g} s of the DefaultExperiment's "
+        raise ReferenceRunError(f"{fmu}: the run alone ended at t = {rows[-1, 0]:g} s of the DefaultExperiment's "
                              f"{stop:g} s (or gave a non-finite output): no reference can be made from it")
     return rows
 

@@ -6,7 +6,7 @@ controller is one of ours by name (``ctc``, ``gpc``, ``rgpc``) or any FMU given 
 The paper's simulation conditions (§5.1) have no published numbers; :data:`PAPER_UNCERTAINTY` is
 our proposed set: the plant ("true" robot) differs from the controllers' nominal model by these
 relative mass and friction errors and leg-length errors. The friction errors make the controllers'
-identified friction estimate 80 % of the true friction (DESIGN.md §2).
+identified friction estimate 80 % of the true friction (docs/design.md §5).
 """
 
 from __future__ import annotations

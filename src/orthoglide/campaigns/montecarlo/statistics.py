@@ -113,7 +113,7 @@ def _claim_column(samples: pd.DataFrame, needs: Sequence[str], check) -> list:
 
 
 def sample_claims(samples: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The paper's claims (DESIGN.md §6) per sample, and how often each holds.
+    """The paper's claims (docs/design.md §10) per sample, and how often each holds.
 
     A claim is checked on a sample when every controller it names finished on that sample. The
     growth of the RMSE with the acceleration is not checked (one acceleration per campaign).
