@@ -162,3 +162,17 @@ def test_no_module_is_over_400_lines():
     too_long = [f"{path.relative_to(ROOT)} ({lines} lines)" for path in modules.values()
                 if (lines := path.read_text(encoding="utf-8").count("\n")) > MAX_LINES]
     assert not too_long, f"split these modules by concern (at most {MAX_LINES} lines each): " + ", ".join(too_long)
+
+
+def test_the_master_imports_no_project_package_but_the_error_base():
+    """orchestration drives every FMU as a black box: FMPy, itself and the error base only."""
+    graph = project_graph()
+    master = {name for name in graph if name == "orchestration" or name.startswith("orchestration.")}
+    assert {"orchestration.master", "orchestration.errors"} <= master
+    foreign = {f"{name} -> {target}" for name in master for target in graph[name]
+               if target not in master and target != "orthoglide_errors"}
+    assert not foreign, sorted(foreign)
+
+
+def test_the_error_base_imports_no_project_module():
+    assert project_graph()["orthoglide_errors"] == set()
