@@ -29,7 +29,7 @@ from typing import Sequence
 from .compiler import COMMON_FLAGS, MINGW, WARNINGS, CompileError
 
 __all__ = ["Target", "ZIG_VERSION", "GLIBC_FLOOR", "C_RUNTIME", "FMI2_TARGETS", "FMI3_TARGETS", "zig_cc",
-           "compile_target", "rebuild_line", "zig_version",
+           "compile_target", "rebuild_line",
            "binaries_section", "MACOS_FLOOR", "NEVER_RUN"]
 
 ZIG_VERSION = "0.17.1"  # the ziglang pin of pyproject.toml (one compiler, so one set of doubles)
@@ -76,18 +76,18 @@ FMI3_TARGETS = (
 
 def zig_cc() -> list[str]:
     """The command of zig's C compiler (this interpreter's ``ziglang``); CompileError naming the
-    package and its install command when it is missing."""
+    package and its install command when it is missing or not the pinned version."""
+    from importlib import metadata
+
+    install = f"install it with `{sys.executable} -m pip install ziglang=={ZIG_VERSION}` (or `make venv`)"
     if importlib.util.find_spec("ziglang") is None:
         raise CompileError(f"the zig C compiler is missing (PyPI package ziglang=={ZIG_VERSION}, pinned in "
-                           f"pyproject.toml): install it with `{sys.executable} -m pip install "
-                           f"ziglang=={ZIG_VERSION}` (or `make venv`)")
+                           f"pyproject.toml): {install}")
+    installed = metadata.version("ziglang")
+    if installed != ZIG_VERSION:
+        raise CompileError(f"ziglang {installed} is installed, the native FMUs are built with ziglang=={ZIG_VERSION} "
+                           f"(pinned in pyproject.toml: another compiler may change a last bit): {install}")
     return [sys.executable, "-m", "ziglang", "cc"]
-
-
-def zig_version() -> str:
-    """The installed zig's version (``python -m ziglang version``)."""
-    done = subprocess.run([*zig_cc()[:-1], "version"], capture_output=True, text=True, check=True)
-    return done.stdout.strip()
 
 
 def _zig_flags(target: Target, model_identifier: str) -> tuple[str, ...]:

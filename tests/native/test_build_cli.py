@@ -71,3 +71,18 @@ def test_a_failed_cross_build_fails_the_build_and_keeps_the_previous_fmus(fmu_di
                           variant=broken)
     assert sorted(p.name for p in out.iterdir()) == ["OrthoglidePlant.fmu"]
     assert (out / "OrthoglidePlant.fmu").read_bytes() == b"the previous build"
+
+
+def test_another_zig_version_is_refused_with_the_pinned_install_line(monkeypatch):
+    from importlib import metadata
+
+    import pytest
+
+    from native_fmus.compiler import CompileError
+    from native_fmus.platforms import zig_cc
+
+    version = metadata.version
+    monkeypatch.setattr(metadata, "version", lambda name: "0.11.0" if name == "ziglang" else version(name))
+    with pytest.raises(CompileError, match=r"ziglang 0\.11\.0 is installed, the native FMUs are built with "
+                                           r"ziglang==0\.17\.1 .*-m pip install ziglang==0\.17\.1"):
+        zig_cc()
