@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from orthoglide_errors import OrthoglideError
+from test_import_graph import PROJECT_FOLDERS, discover
 
 ROOT = Path(__file__).resolve().parent.parent
-FOLDERS = {ROOT / "src": ROOT / "src", ROOT / "orchestration": ROOT}
 BUILTIN_BASES = {"Exception", "ValueError", "RuntimeError", "OSError", "KeyError", "TypeError"}
 # Not errors: a stop by a signal is a KeyboardInterrupt, so that every `except KeyboardInterrupt`
 # (the CLI's exit 130, the master's partial rows) treats it as one.
@@ -24,13 +24,8 @@ def _exception_classes() -> list[tuple[str, str, list[str]]]:
     """(module, class, base names) of every top-level class of src/ and orchestration/ that derives
     from an exception, read with ast (an FMU script is not imported)."""
     found, exceptions = [], set(BUILTIN_BASES) | SIGNALS
-    sources = []
-    for folder, root in FOLDERS.items():
-        for path in sorted(folder.rglob("*.py")):
-            if any(part.endswith(".egg-info") or part == "__pycache__" for part in path.parts):
-                continue
-            module = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
-            sources.append((module, ast.parse(path.read_text(encoding="utf-8"))))
+    sources = [(module, ast.parse(path.read_text(encoding="utf-8")))
+               for module, path in discover(PROJECT_FOLDERS).items()]
     changed = True
     while changed:  # a class deriving from a project exception is one too, wherever it is defined
         changed = False
