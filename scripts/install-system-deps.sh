@@ -4,17 +4,17 @@
 #                         (third-party co-simulation hosts, `orthoglide host-run`).
 #   unzip                 ecos unpacks every SSP and FMU by running `unzip` (docs/hosts/ecos.md).
 #   gcc, libc6-dev        the C compiler of the native FMUs (src/native_fmus, native/).
-#   cmake                 FMPy's rebuild of an FMU from its sources (fmpy.build, tests/native).
+#   cmake                 FMPy's rebuild of an FMU from its sources (fmpy.build, tests/native/builds).
 #   gcc-mingw-w64-x86-64  mingw-w64 cross compiler of the native FMUs' win64 DLLs.
-#   wine64                runs the win64 test host that checks those DLLs (tests/native).
+#   wine64                runs the win64 test host that checks those DLLs (tests/native/platforms).
 #   g++, patch            `orthoglide build` compiles pythonfmu's FMI loader from its sdist with our
 #                         fixes (src/fmu_support/loader/).
 #   python3-dev           the Python headers of that compile, only when the interpreter that builds
 #                         ($PYTHON, default python3) has none (a pyenv or python.org build has its own).
 #   valgrind              memcheck in the pythonfmu stress test (tests/fmus/test_stress_pythonfmu.py).
 #   qemu-user             qemu-aarch64 runs the aarch64-linux binaries of the FMI 3.0 FMUs in a small
-#   libc6-arm64-cross     aarch64 C host (tests/native/test_aarch64.py); the cross libc is that host's
-#                         glibc (qemu-aarch64 -L /usr/aarch64-linux-gnu).
+#   libc6-arm64-cross     aarch64 C host (tests/native/platforms/test_aarch64.py); the cross libc is
+#                         that host's glibc (qemu-aarch64 -L /usr/aarch64-linux-gnu).
 # Idempotent and fast when everything is present (one dpkg query, no network). Installs with apt-get
 # only when running as root on a Debian/Ubuntu system; otherwise prints what to install and exits 0,
 # so that `make test` still runs (the ecos tests then skip and say why).

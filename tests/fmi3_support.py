@@ -1,5 +1,5 @@
-"""The FMI 3.0 native FMUs built from the current sources, for tests/native/test_fmi3_*.py and the
-container tests (imported by them: ``from fmi3_support import native_fmi3_fmu_dir``)."""
+"""The FMI 3.0 native FMUs built from the current sources, for the FMI 3.0 tests of tests/native and
+the container tests (imported by them: ``from fmi3_support import native_fmi3_fmu_dir``)."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@
  * Box-Muller transform: u = ((x >> 11) + 1) 2^-53 in (0, 1] from the first draw, v = (x >> 11)
  * 2^-53 in [0, 1) from the second, r = sqrt(-2 ln u), theta = 2 pi v; the pair (r cos theta,
  * r sin theta) is handed out cosine first. The Python flavour draws the same doubles for the same
- * seed (tests/native/test_noise.py). */
+ * seed (tests/native/twins/test_noise.py). */
 #ifndef ORTHOGLIDE_RNG_H
 #define ORTHOGLIDE_RNG_H
 

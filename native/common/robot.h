@@ -5,7 +5,8 @@
  * Conventions as in the Python package: frame origin where the three actuator axes meet,
  * actuator i moves along e_i (i = 0, 1, 2 are x, y, z), gravity along -y, SI units (m, m/s, m/s^2,
  * kg, N). Every function is written in the same floating-point operation order as its Python
- * original, so that both flavours compute the same doubles (tests/native/test_plant_native.py).
+ * original, so that both flavours compute the same doubles
+ * (tests/native/twins/test_plant_native.py).
  * No allocation, no I/O: everything here may run inside fmi2DoStep. A function that can fail
  * returns 1 on success and 0 on failure, and writes the Python flavour's message into `msg`
  * (capacity `cap`) when msg is not NULL.

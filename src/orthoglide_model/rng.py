@@ -1,7 +1,7 @@
 """The project's random-number generator, defined here so that C and Python draw the same numbers.
 
 Both flavours of the plant FMU (pythonfmu and native C, ``native/common/rng.c``) implement exactly
-this definition; ``tests/native/test_noise.py`` compares their draws bit for bit.
+this definition; ``tests/native/twins/test_noise.py`` compares their draws bit for bit.
 
 Definition
 ----------

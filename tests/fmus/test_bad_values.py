@@ -1,7 +1,7 @@
 """The bad-input suite of the pythonfmu FMUs, twin of fmu_host's ``hostile`` mode for the native
-ones (tests/native/test_fmi_layer.py): every Real input set to NaN, ±Inf and ±1e308 in Step Mode,
-every Real parameter to NaN, +Inf and 1e308 before initialisation, then the outputs read, a step,
-the outputs read again; then steps of 0, < 0, NaN, Inf and 1e9 s. No call answers OK with a
+ones (tests/native/conformance/test_fmi_layer.py): every Real input set to NaN, ±Inf and ±1e308 in
+Step Mode, every Real parameter to NaN, +Inf and 1e308 before initialisation, then the outputs
+read, a step, the outputs read again; then steps of 0, < 0, NaN, Inf and 1e9 s. No call answers OK with a
 non-finite output, and every refused call is logged (pythonfmu reports a refused read as
 fmi2Fatal with the message in the exception's text, logs of an initialisation it cannot refuse
 through the logger)."""

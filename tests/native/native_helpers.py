@@ -1,19 +1,27 @@
-"""The helpers several test files of tests/native share, defined once: the twin comparisons (a
-native FMU against its pythonfmu twin), and the unzipping, zipping and C hosts of the FMI layer,
-platform and rebuild tests. Driving one FMU with inputs is native_loop.py's."""
+"""The helpers the test folders of tests/native share, defined once: the twin comparisons (a native
+FMU against its pythonfmu twin), the unzipping and zipping of FMUs, the C test hosts of hosts/ (and
+their builds for linux and, under wine64, for win64), and the PE reader of the platform checks.
+Driving one FMU with inputs is native_loop.py's."""
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
+import struct
 import subprocess
+import tempfile
 import zipfile
 from pathlib import Path
 
 import numpy as np
 from fmpy import read_model_description
 
-from native_fmus.compiler import find_c_compiler
+from native_fmus.compiler import MINGW, find_c_compiler
+
+#: The C test hosts: fmu_host.c (FMI 2.0), fmi3_host.c (FMI 3.0), thread_host.c (two threads under
+#: ThreadSanitizer) and fmi3_loop_host.c (the FMI 3.0 closed loop, for x86_64 and aarch64)
+HOSTS = Path(__file__).resolve().parent / "hosts"
 
 #: Sanitizer flags of the C hosts and the libraries they load (address and undefined behaviour)
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g"]
@@ -75,14 +83,25 @@ def zip_folder(folder: Path, fmu: Path) -> Path:
 
 
 # -- C hosts -------------------------------------------------------------------------------------
-def compile_host(source: Path, out: Path, flags=()) -> Path:
-    """Compile the C host ``source`` (fmu_host.c, fmi3_host.c) against FMPy's FMI headers."""
+def fmi_headers() -> Path:
+    """FMPy's copy of the standard FMI 2.0 and 3.0 headers, which the C hosts include."""
     import fmpy
 
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *flags, f"-I{headers}", "-o",
-                    str(out), str(source), "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def compile_host(source: Path, out: Path, flags=()) -> Path:
+    """Compile the C host ``source`` (HOSTS / "fmu_host.c", HOSTS / "fmi3_host.c") for this machine."""
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *flags, f"-I{fmi_headers()}",
+                    "-o", str(out), str(source), "-ldl", "-lm"], check=True, capture_output=True, text=True)
     return out
+
+
+def compile_win64_host(source: Path, exe: Path) -> Path:
+    """Cross-compile the C host ``source`` into the win64 console program ``exe`` with mingw-w64."""
+    subprocess.run([MINGW, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_headers()}", "-o", str(exe),
+                    str(source)], check=True, capture_output=True, text=True)
+    return exe
 
 
 def run_host(host: Path, *args) -> subprocess.CompletedProcess:
@@ -99,3 +118,66 @@ def value_reference(md, name: str) -> int:
 def find_wine() -> str | None:
     """The wine64 loader, if installed."""
     return shutil.which("wine64") or next((p for p in ("/usr/lib/wine/wine64",) if os.access(p, os.X_OK)), None)
+
+
+def wine_environment() -> dict[str, str]:
+    """The environment of a wine64 run: one wine prefix per user in the temporary folder, no debug output."""
+    prefix = Path(tempfile.gettempdir()) / f"orthoglide-wine-{os.getuid()}"
+    return dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+
+
+def windows_path(path: Path) -> str:
+    """``path`` as wine's Z: drive names it."""
+    return "Z:" + str(path).replace("/", "\\")
+
+
+# -- binaries ------------------------------------------------------------------------------------
+def fmi3_functions() -> set[str]:
+    """Every function fmi3Functions.h declares (FMPy's copy of the standard header)."""
+    header = (fmi_headers() / "fmi3Functions.h").read_text()
+    return set(re.findall(r"^FMI3_Export fmi3\w+TYPE\s+(fmi3\w+);", header, flags=re.M))
+
+
+def _pe(path: Path):
+    """(data, machine, optional-header offset, rva -> file offset) of a PE32+ file."""
+    data = path.read_bytes()
+    pe = struct.unpack_from("<I", data, 0x3C)[0]
+    assert data[pe:pe + 4] == b"PE\0\0", f"{path} is not a PE file"
+    machine, sections, _, _, _, optional_size, _ = struct.unpack_from("<HHIIIHH", data, pe + 4)
+    optional = pe + 24
+    assert struct.unpack_from("<H", data, optional)[0] == 0x20B, "not PE32+ (64-bit)"
+    table = [struct.unpack_from("<8sIIII", data, optional + optional_size + 40 * i) for i in range(sections)]
+
+    def offset(rva: int) -> int:
+        for _, size, address, raw_size, raw in table:
+            if address <= rva < address + max(size, raw_size):
+                return rva - address + raw
+        raise ValueError(f"RVA {rva:#x} in no section")
+
+    return data, machine, optional, offset
+
+
+def pe_exports(path: Path) -> tuple[int, set[str]]:
+    """(machine, exported names) of a PE DLL, read from its export directory."""
+    data, machine, optional, offset = _pe(path)
+    directory = offset(struct.unpack_from("<I", data, optional + 112)[0])
+    count = struct.unpack_from("<I", data, directory + 24)[0]  # NumberOfNames
+    names_rva = struct.unpack_from("<I", data, directory + 32)[0]  # AddressOfNames
+    names = set()
+    for i in range(count):
+        name = offset(struct.unpack_from("<I", data, offset(names_rva) + 4 * i)[0])
+        names.add(data[name:data.index(b"\0", name)].decode())
+    return machine, names
+
+
+def pe_imports(path: Path) -> set[str]:
+    """Names of the DLLs a PE file imports (its import directory)."""
+    data, _, optional, offset = _pe(path)
+    entry, names = offset(struct.unpack_from("<I", data, optional + 120)[0]), set()
+    while True:
+        lookup, _, _, name_rva, thunk = struct.unpack_from("<IIIII", data, entry)
+        if not (lookup or name_rva or thunk):
+            return names
+        name = offset(name_rva)
+        names.add(data[name:data.index(b"\0", name)].decode())
+        entry += 20

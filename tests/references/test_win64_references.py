@@ -1,5 +1,5 @@
 """The win64 DLLs of the native FMI 2.0 FMUs under wine64 against the committed references: a win64
-console host (tests/native/fmu_host.c, cross-compiled with mingw-w64) runs each model's
+console host (tests/native/hosts/fmu_host.c, cross-compiled with mingw-w64) runs each model's
 DefaultExperiment (400 steps of 2.5 ms, inputs at their start values). The trajectory and the
 controller give their references bit for bit; the plant within the tolerance references/README.md
 states for another C runtime (rtol 1e-12, atol 1e-15: its rest state leaves rounding residues of
@@ -7,10 +7,8 @@ about 1e-18 that the two runtimes round differently)."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
-import tempfile
 import zipfile
 from pathlib import Path
 
@@ -19,10 +17,11 @@ import pytest
 from fmpy import read_model_description
 
 from native_fmus.compiler import MINGW
+from native_helpers import HOSTS, compile_win64_host, find_wine, wine_environment, windows_path
 from orthoglide.references import REFERENCES_ROOT
 
-HOST = Path(__file__).resolve().parents[1] / "native" / "fmu_host.c"
-WINE = shutil.which("wine64") or next((p for p in ("/usr/lib/wine/wine64",) if os.access(p, os.X_OK)), None)
+HOST = HOSTS / "fmu_host.c"
+WINE = find_wine()
 TOLERANCE = {"OrthoglidePlant": (1e-12, 1e-15)}  # (rtol, atol); the others: bit for bit
 
 
@@ -30,13 +29,7 @@ TOLERANCE = {"OrthoglidePlant": (1e-12, 1e-15)}  # (rtol, atol); the others: bit
 def host(tmp_path_factory) -> Path:
     if WINE is None or shutil.which(MINGW) is None:  # scripts/install-system-deps.sh installs both
         pytest.skip("wine64 or mingw-w64 is missing: scripts/install-system-deps.sh installs them")
-    import fmpy
-
-    exe = tmp_path_factory.mktemp("win64") / "fmu_host.exe"
-    subprocess.run([MINGW, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                    f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(exe), str(HOST)],
-                   check=True, capture_output=True, text=True)
-    return exe
+    return compile_win64_host(HOST, tmp_path_factory.mktemp("win64") / "fmu_host.exe")
 
 
 # the three controllers are one C code with other built-in designs: RGPC, the longest design, stands for them
@@ -50,12 +43,10 @@ def test_the_win64_dll_under_wine_reproduces_the_default_reference(native_fmu_di
     vr = {v.name: v.valueReference for v in md.modelVariables}
     reference = np.genfromtxt(REFERENCES_ROOT / model / f"{model}_out.csv", delimiter=",", names=True)
     columns = reference.dtype.names[1:]
-    dll = "Z:" + str(tmp_path / "binaries" / "win64" / f"{model}.dll").replace("/", "\\")
-    env = dict(os.environ, WINEPREFIX=str(Path(tempfile.gettempdir()) / f"orthoglide-wine-{os.getuid()}"),
-               WINEDEBUG="-all")
+    dll = windows_path(tmp_path / "binaries" / "win64" / f"{model}.dll")
     run = subprocess.run([WINE, str(host), "run", dll, md.guid, (tmp_path / "resources").as_uri(),
                           str(len(reference) - 1), md.defaultExperiment.stepSize, *(f"o:{vr[c]}" for c in columns)],
-                         capture_output=True, text=True, env=env, timeout=300)
+                         capture_output=True, text=True, env=wine_environment(), timeout=300)
     assert run.returncode == 0, run.stderr
     rows = np.array([[float(x) for x in line.split()] for line in run.stdout.replace("\r", "").splitlines()])
     expected = np.column_stack([reference[c] for c in columns])

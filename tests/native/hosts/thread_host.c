@@ -1,7 +1,7 @@
 /*
  * thread_host.c -- two instances of one native FMI 2.0 FMU, each stepped in its own thread at the
- * same time, for tests/native/test_threads.py (built with -fsanitize=thread together with the
- * FMU's sources: ThreadSanitizer then reports any memory that the two instances share and write,
+ * same time, for tests/native/conformance/test_threads.py (built with -fsanitize=thread together
+ * with the FMU's sources: ThreadSanitizer then reports any memory that the two instances share and write,
  * e.g. a function-static cache).
  *
  *   thread_host <library> <guid> <resource-uri> <steps> <h> [i:vr=value ...] [o:vr ...]

@@ -1,7 +1,7 @@
 """FMU instances share no mutable state: two instances of each native model, initialised and
 stepped at the same time in two threads, under ThreadSanitizer (the model and the FMI 2 layer
-compiled from the FMU's own sources with -fsanitize=thread, host tests/native/thread_host.c), give
-no report and equal outputs; and no C file of any FMU's sources, FMI 2.0 or 3.0 (its layer too),
+compiled from the FMU's own sources with -fsanitize=thread, host tests/native/hosts/thread_host.c),
+give no report and equal outputs; and no C file of any FMU's sources, FMI 2.0 or 3.0 (its layer too),
 compiles to writable static data (a function-static cache, a global)."""
 
 from __future__ import annotations
@@ -17,20 +17,19 @@ from fmpy import read_model_description
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
+from native_helpers import HOSTS, fmi_headers
 
-HOST = Path(__file__).with_name("thread_host.c")
+HOST = HOSTS / "thread_host.c"
 TSAN = ["-fsanitize=thread", "-O1", "-g", "-fno-omit-frame-pointer"]
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
 
 
 @pytest.fixture(scope="module")
 def tsan_host(tmp_path_factory):
-    import fmpy
-
     host = tmp_path_factory.mktemp("tsan_host") / "thread_host"
-    headers = Path(fmpy.__file__).parent / "c-code"
     subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *TSAN, "-pthread",
-                    f"-I{headers}", "-o", str(host), str(HOST), "-ldl"], check=True, capture_output=True, text=True)
+                    f"-I{fmi_headers()}", "-o", str(host), str(HOST), "-ldl"], check=True, capture_output=True,
+                   text=True)
     return host
 
 

@@ -1,6 +1,6 @@
 """Every binary of every built native FMU (FMI 2.0 and 3.0, and the inner FMUs of an
 ``orthoglide export-fmu`` closed loop) loads wherever FMI runs, read from the files themselves
-(pyelftools, macholib, the PE reader of test_win64):
+(pyelftools, macholib, the PE reader of native_helpers):
 
 - linux (.so): the architecture of its folder, no symbol version above GLIBC_2.17, no library
   beyond the C runtime (libc, libm, libdl, libpthread, librt);
@@ -25,8 +25,7 @@ from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import COMMON_FLAGS, MINGW, WARNINGS
 from native_fmus.platforms import C_RUNTIME, FMI2_TARGETS, FMI3_TARGETS, GLIBC_FLOOR, MACOS_FLOOR, Target
-from test_fmi3_binaries import _fmi3_functions
-from test_win64 import pe_exports, pe_imports
+from native_helpers import fmi3_functions, pe_exports, pe_imports
 
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
 ELF_MACHINE = {"linux64": "EM_X86_64", "x86_64-linux": "EM_X86_64", "aarch64-linux": "EM_AARCH64"}
@@ -100,7 +99,7 @@ def macho_problems(path: Path, folder: str) -> list[str]:
         problems.append(f"loads {facts['loads']}, expected libSystem only")
     if facts["minos"] != MACOS_FLOOR:
         problems.append(f"minimum macOS {facts['minos']}, expected {MACOS_FLOOR}")
-    expected = {f"_{name}" for name in _fmi3_functions()}
+    expected = {f"_{name}" for name in fmi3_functions()}
     if facts["exports"] - LINKER_SYMBOLS != expected:
         problems.append(f"exports {sorted(facts['exports'] ^ expected)[:6]}... differ from the fmi3 functions")
     return problems

@@ -1,6 +1,7 @@
 /*
- * fmi3_loop_host.c -- a small FMI 3.0 co-simulation master in C99 for tests/native/test_aarch64.py:
- * it steps a closed loop of several FMUs with the Jacobi exchange and prints the chosen outputs.
+ * fmi3_loop_host.c -- a small FMI 3.0 co-simulation master in C99 for
+ * tests/native/platforms/test_aarch64.py: it steps a closed loop of several FMUs with the Jacobi
+ * exchange and prints the chosen outputs.
  * Built for x86_64-linux and for aarch64-linux (zig cc), so that the same loop runs on the FMUs'
  * x86_64-linux and aarch64-linux binaries (the latter under qemu-aarch64).
  *

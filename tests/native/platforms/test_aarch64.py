@@ -1,8 +1,8 @@
-"""The aarch64-linux binaries of the FMI 3.0 FMUs, run: a small C master (fmi3_loop_host.c), built
-by zig for aarch64-linux and run under qemu-aarch64 in an empty environment (``env -i``), steps the
-closed loop of trajectory, controller and plant on their ``binaries/aarch64-linux`` libraries; the
-same master built for x86_64-linux steps it on ``binaries/x86_64-linux``. Every printed sample
-(``%.17g``) of the two runs must be the same text: bit for bit equal doubles.
+"""The aarch64-linux binaries of the FMI 3.0 FMUs, run: a small C master (hosts/fmi3_loop_host.c),
+built by zig for aarch64-linux and run under qemu-aarch64 in an empty environment (``env -i``),
+steps the closed loop of trajectory, controller and plant on their ``binaries/aarch64-linux``
+libraries; the same master built for x86_64-linux steps it on ``binaries/x86_64-linux``. Every
+printed sample (``%.17g``) of the two runs must be the same text: bit for bit equal doubles.
 
 Needs qemu-user and an aarch64 glibc (libc6-arm64-cross): scripts/install-system-deps.sh installs
 both; without them the test says which command installs them."""
@@ -19,9 +19,10 @@ from fmpy import read_model_description
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus.platforms import GLIBC_FLOOR, zig_cc
+from native_helpers import HOSTS, fmi_headers
 from orthoglide.simulation.scenarios import Scenario, build_system
 
-HOST_SOURCE = Path(__file__).with_name("fmi3_loop_host.c")
+HOST_SOURCE = HOSTS / "fmi3_loop_host.c"
 AARCH64_SYSROOT = Path("/usr/aarch64-linux-gnu")  # Debian's libc6-arm64-cross
 PRINTED = (("plant", "q_1"), ("plant", "q_2"), ("plant", "q_3"), ("plant", "x"), ("plant", "y"), ("plant", "z"),
            ("controller", "force_1"), ("controller", "force_2"), ("controller", "force_3"),
@@ -40,11 +41,8 @@ def _qemu() -> str:
 def build_host(triple: str, out: Path) -> Path:
     """fmi3_loop_host.c compiled by zig for ``triple`` (FMPy's FMI 3 headers as system headers:
     they are not ours, and clang's -Wpedantic flags their () prototypes)."""
-    import fmpy
-
-    headers = Path(fmpy.__file__).parent / "c-code"
     subprocess.run([*zig_cc(), "-target", triple, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
-                    "-isystem", str(headers), "-o", str(out), str(HOST_SOURCE), "-ldl"], check=True,
+                    "-isystem", str(fmi_headers()), "-o", str(out), str(HOST_SOURCE), "-ldl"], check=True,
                    capture_output=True, text=True)
     return out
 

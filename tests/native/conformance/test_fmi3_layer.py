@@ -7,23 +7,16 @@ from __future__ import annotations
 
 import os
 import subprocess
-from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus.compiler import find_c_compiler
-import native_helpers
-from native_helpers import SANITIZE, run_host, unzip, value_reference
+from native_helpers import HOSTS, SANITIZE, compile_host, run_host, unzip, value_reference
 
-HOST = Path(__file__).with_name("fmi3_host.c")
+HOST = HOSTS / "fmi3_host.c"
 OK, DISCARD, ERROR = 0, 2, 3
-
-
-def compile_host(out: Path, flags=()) -> Path:
-    """This file's C host (HOST), compiled into ``out``."""
-    return native_helpers.compile_host(HOST, out, flags)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +29,7 @@ def sanitized(native_fmi3_fmu_dir, tmp_path_factory):
     subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-fPIC", "-shared",
                     *SANITIZE, "-I.", "-o", str(library), *sorted(p.name for p in sources.glob("*.c")), "-lm"],
                    cwd=sources, check=True, capture_output=True, text=True)
-    host = compile_host(folder / "fmi3_host_asan", SANITIZE)
+    host = compile_host(HOST, folder / "fmi3_host_asan", SANITIZE)
     md = read_model_description(str(folder))
     return host, library, md.guid, str(folder / "resources") + os.sep, md
 
@@ -142,7 +135,7 @@ def test_sanitized_plant_steps_like_the_shipped_binary(sanitized, native_fmi3_fm
     sanitized_run = run_host(host, "run", library, token, resources, *args)
     assert sanitized_run.returncode == 0, sanitized_run.stderr
     assert "Sanitizer" not in sanitized_run.stderr and "runtime error" not in sanitized_run.stderr
-    plain_host = compile_host(tmp_path / "fmi3_host")
+    plain_host = compile_host(HOST, tmp_path / "fmi3_host")
     folder = unzip(native_fmi3_fmu_dir / "OrthoglidePlant.fmu", tmp_path / "fmu")
     shipped = run_host(plain_host, "run", folder / "binaries" / "x86_64-linux" / "OrthoglidePlant.so", token,
                    str(folder / "resources") + os.sep, *args)

@@ -7,7 +7,6 @@ from fmpy.validation import validate_fmu
 
 from fmu_loop import run_trajectory
 from native_helpers import assert_same_interface, errors, relative_difference
-from fmu_loop import run_trajectory
 from native_helpers import twins as twin_fmus
 from orchestration import FmuComponent, FmuError
 

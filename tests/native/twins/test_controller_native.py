@@ -92,11 +92,10 @@ def test_user_design_from_rst_file(twins, tmp_path):
 
 
 def test_coefficient_limit_is_the_same_in_both_flavours():
-    from pathlib import Path
-
+    from native_fmus.models import NATIVE_ROOT
     from orthoglide_control.rst import MAX_COEFFICIENTS
 
-    header = (Path(__file__).resolve().parents[2] / "native" / "controller" / "rst.h").read_text()
+    header = (NATIVE_ROOT / "controller" / "rst.h").read_text()
     assert f"#define RST_MAX_COEFFS {MAX_COEFFICIENTS} " in header
 
 

@@ -1,8 +1,8 @@
 """A native FMU rebuilt from its sources/ alone (binaries removed) gives the same results: once with
 the user's cc line documented in sources/README.txt (this machine's gcc against the zig-built
-shipped binary: the same samples), once with FMPy's own build utility (CMake over the
-modelDescription's <SourceFiles>); and the zig lines documented there rebuild the shipped linux and
-darwin binaries byte for byte."""
+shipped binary: the same samples), once with FMPy's own build utility (CMake over the FMI 2.0
+modelDescription's <SourceFiles>, and over the FMI 3.0 sources/buildDescription.xml); and the zig
+lines documented there rebuild the shipped linux and darwin binaries byte for byte."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
@@ -85,3 +86,20 @@ def test_every_documented_zig_line_rebuilds_the_shipped_binary_byte_for_byte(nat
         assert (folder / "sources" / shipped.name).read_bytes() == shipped.read_bytes(), place
         rebuilt.append(shipped.parent.name)
     assert rebuilt == ["x86_64-linux", "aarch64-linux", "x86_64-darwin", "aarch64-darwin"]
+
+
+def test_rebuilt_from_the_build_description_with_fmpy(native_fmi3_fmu_dir, tmp_path):
+    from fmpy.build import build_platform_binary
+
+    assert shutil.which("cmake"), "cmake is needed by fmpy.build (scripts/install-system-deps.sh installs it)"
+    shipped = native_fmi3_fmu_dir / "TrajectoryGenerator.fmu"
+    folder = unzip(shipped, tmp_path / "TrajectoryGenerator")
+    shutil.rmtree(folder / "binaries")
+    (tmp_path / "cmake-build").mkdir()
+    build_platform_binary(folder, build_dir=tmp_path / "cmake-build")
+    assert (folder / "binaries" / "x86_64-linux" / "TrajectoryGenerator.so").is_file()
+    rebuilt = simulate_fmu(str(zip_folder(folder, tmp_path / "TrajectoryGenerator.fmu")))
+    original = simulate_fmu(str(shipped))
+    # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same
+    for name in original.dtype.names:
+        assert max(abs(a - b) for a, b in zip(original[name], rebuilt[name])) <= 1e-12 * max(1.0, abs(original[name]).max())

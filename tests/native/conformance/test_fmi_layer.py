@@ -7,23 +7,16 @@ from __future__ import annotations
 
 import math
 import subprocess
-from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
-import native_helpers
-from native_helpers import SANITIZE, run_host, unzip, value_reference
+from native_helpers import HOSTS, SANITIZE, compile_host, run_host, unzip, value_reference
 
-HOST = Path(__file__).with_name("fmu_host.c")
+HOST = HOSTS / "fmu_host.c"
 OK, ERROR = 0, 3
-
-
-def compile_host(out: Path, flags=()) -> Path:
-    """This file's C host (HOST), compiled into ``out``."""
-    return native_helpers.compile_host(HOST, out, flags)
 
 
 MODELS = [m.model_identifier for m in NATIVE_MODELS]
@@ -41,7 +34,7 @@ def sanitized(request, native_fmu_dir, tmp_path_factory):
                    cwd=sources, check=True, capture_output=True, text=True)
     host = tmp_path_factory.getbasetemp() / "fmu_host_asan"  # one sanitized host for every model
     if not host.exists():
-        compile_host(host, SANITIZE)
+        compile_host(HOST, host, SANITIZE)
     md = read_model_description(str(folder))
     return host, library, md.guid, (folder / "resources").as_uri(), md
 
@@ -160,7 +153,7 @@ def test_sanitized_model_steps_like_the_shipped_binary(sanitized, native_fmu_dir
     sanitized_run = run_host(host, "run", library, guid, uri, *args)
     assert sanitized_run.returncode == 0, sanitized_run.stdout + sanitized_run.stderr
     assert "Sanitizer" not in sanitized_run.stderr and "runtime error" not in sanitized_run.stderr
-    plain_host = compile_host(tmp_path / "fmu_host")
+    plain_host = compile_host(HOST, tmp_path / "fmu_host")
     folder = unzip(native_fmu_dir / f"{model}.fmu", tmp_path / "fmu")
     shipped = run_host(plain_host, "run", folder / "binaries" / "linux64" / f"{model}.so", guid,
                    (folder / "resources").as_uri(), *args)

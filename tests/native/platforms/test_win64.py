@@ -4,11 +4,8 @@ loads it under wine64 and steps it gives the samples of the linux64 binary."""
 
 from __future__ import annotations
 
-import os
 import shutil
-import struct
 import subprocess
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -16,8 +13,10 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
-from native_helpers import find_wine, unzip
-from test_fmi_layer import HOST, compile_host
+from native_helpers import (HOSTS, compile_host, compile_win64_host, find_wine, pe_exports, pe_imports, unzip,
+                            wine_environment, windows_path)
+
+HOST = HOSTS / "fmu_host.c"
 
 FMI2_FUNCTIONS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
@@ -42,51 +41,6 @@ def _win64_dll(native_fmu_dir: Path, model: str, folder: Path) -> Path:
             pytest.skip(f"{MINGW} missing, so the FMUs carry no win64 DLL: scripts/install-system-deps.sh installs it")
         (folder / f"{model}.dll").write_bytes(archive.read(name))
     return folder / f"{model}.dll"
-
-
-def _pe(path: Path):
-    """(data, machine, optional-header offset, rva -> file offset) of a PE32+ file."""
-    data = path.read_bytes()
-    pe = struct.unpack_from("<I", data, 0x3C)[0]
-    assert data[pe:pe + 4] == b"PE\0\0", f"{path} is not a PE file"
-    machine, sections, _, _, _, optional_size, _ = struct.unpack_from("<HHIIIHH", data, pe + 4)
-    optional = pe + 24
-    assert struct.unpack_from("<H", data, optional)[0] == 0x20B, "not PE32+ (64-bit)"
-    table = [struct.unpack_from("<8sIIII", data, optional + optional_size + 40 * i) for i in range(sections)]
-
-    def offset(rva: int) -> int:
-        for _, size, address, raw_size, raw in table:
-            if address <= rva < address + max(size, raw_size):
-                return rva - address + raw
-        raise ValueError(f"RVA {rva:#x} in no section")
-
-    return data, machine, optional, offset
-
-
-def pe_exports(path: Path) -> tuple[int, set[str]]:
-    """(machine, exported names) of a PE DLL, read from its export directory."""
-    data, machine, optional, offset = _pe(path)
-    directory = offset(struct.unpack_from("<I", data, optional + 112)[0])
-    count = struct.unpack_from("<I", data, directory + 24)[0]  # NumberOfNames
-    names_rva = struct.unpack_from("<I", data, directory + 32)[0]  # AddressOfNames
-    names = set()
-    for i in range(count):
-        name = offset(struct.unpack_from("<I", data, offset(names_rva) + 4 * i)[0])
-        names.add(data[name:data.index(b"\0", name)].decode())
-    return machine, names
-
-
-def pe_imports(path: Path) -> set[str]:
-    """Names of the DLLs a PE file imports (its import directory)."""
-    data, _, optional, offset = _pe(path)
-    entry, names = offset(struct.unpack_from("<I", data, optional + 120)[0]), set()
-    while True:
-        lookup, _, _, name_rva, thunk = struct.unpack_from("<IIIII", data, entry)
-        if not (lookup or name_rva or thunk):
-            return names
-        name = offset(name_rva)
-        names.add(data[name:data.index(b"\0", name)].decode())
-        entry += 20
 
 
 @pytest.mark.parametrize("model", [m.model_identifier for m in NATIVE_MODELS])
@@ -134,26 +88,20 @@ def test_dll_steps_under_wine64_like_the_linux64_binary(plant, tmp_path):
     if wine is None or shutil.which(MINGW) is None:
         pytest.skip("wine64 or mingw-w64 missing: scripts/install-system-deps.sh installs them "
                     "(the DLL's exports are still checked above)")
-    import fmpy
-
     folder, md = plant
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    exe = tmp_path / "fmu_host.exe"
-    subprocess.run([MINGW, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{Path(fmpy.__file__).parent / 'c-code'}",
-                    "-o", str(exe), str(HOST)], check=True, capture_output=True, text=True)
+    exe = compile_win64_host(HOST, tmp_path / "fmu_host.exe")
     args = ["200", "2.5e-3", f"p:{vr['velocity_noise_variance']}=1e-6",
             f"p:{vr['platform_mass_error']}=0.2", f"i:{vr['force_1']}=12.0", f"i:{vr['force_2']}=90.0",
             f"i:{vr['force_3']}=-8.0",
             *(f"o:{vr[n]}" for n in ("q_1", "q_2", "q_3", "qd_2", "q_meas_1", "qd_meas_3", "x", "y", "z"))]
     uri = (folder / "resources").as_uri()
-    linux = subprocess.run([str(compile_host(tmp_path / "fmu_host")), "run",
+    linux = subprocess.run([str(compile_host(HOST, tmp_path / "fmu_host")), "run",
                             folder / "binaries" / "linux64" / "OrthoglidePlant.so", md.guid, uri, *args],
                            capture_output=True, text=True, check=True).stdout
-    dll = "Z:" + str(folder / "binaries" / "win64" / "OrthoglidePlant.dll").replace("/", "\\")
-    prefix = Path(tempfile.gettempdir()) / f"orthoglide-wine-{os.getuid()}"
-    env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+    dll = windows_path(folder / "binaries" / "win64" / "OrthoglidePlant.dll")
     windows = subprocess.run([wine, str(exe), "run", dll, md.guid, uri, *args], capture_output=True, text=True,
-                             env=env, timeout=300)
+                             env=wine_environment(), timeout=300)
     assert windows.returncode == 0, windows.stderr
     rows_linux = [list(map(float, line.split())) for line in linux.splitlines()]
     rows_windows = [list(map(float, line.split())) for line in windows.stdout.replace("\r", "").splitlines()]
