@@ -40,6 +40,11 @@ def relative_difference(a, b) -> float:
     return float(np.max(np.abs(a - b) / scale))
 
 
+def row_difference(rows_a, rows_b) -> float:
+    """Largest |a - b| / max(|a|, |b|) cell by cell over two tables of samples (0 where both are 0)."""
+    return max(abs(a - b) / max(abs(a), abs(b), 1e-300) for ra, rb in zip(rows_a, rows_b) for a, b in zip(ra, rb))
+
+
 def errors(log) -> list[str]:
     """The ERROR lines of an FMU log (FmuComponent.log, FmuError.log)."""
     return [line for line in log if line.startswith("[ERROR]")]
@@ -108,6 +113,27 @@ def run_host(host: Path, *args) -> subprocess.CompletedProcess:
     """Run a (sanitized) C host with ``args``; leaks are reported, not aborted on."""
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
     return subprocess.run([str(host), *map(str, args)], capture_output=True, text=True, timeout=120, env=env)
+
+
+def host_rows(stdout: str) -> list[list[float]]:
+    """The samples a C host's ``run`` mode printed, one row per communication point (wine's \\r dropped)."""
+    return [list(map(float, line.split())) for line in stdout.replace("\r", "").splitlines()]
+
+
+def run_misuse(host: Path, *args) -> tuple[dict[str, str], list[str]]:
+    """({case: status}, logged lines) of a sanitized C host's ``misuse`` mode; fails on a crash or on
+    a sanitizer report."""
+    result = run_host(host, "misuse", *args)
+    assert result.returncode == 0, result.stderr
+    assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
+    statuses, log = {}, []
+    for line in result.stdout.splitlines():
+        if line.startswith("log "):
+            log.append(line)
+        else:
+            name, value = line.rsplit(" ", 1)
+            statuses[name] = value
+    return statuses, log
 
 
 def value_reference(md, name: str) -> int:

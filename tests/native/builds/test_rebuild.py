@@ -17,7 +17,7 @@ from fmpy.validation import validate_fmu
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_loop import run_plant
-from native_helpers import unzip, zip_folder
+from native_helpers import row_difference, unzip, zip_folder
 
 HOLD_Y = 72.594  # [N]
 
@@ -64,7 +64,7 @@ def test_rebuilt_with_fmpy_build_platform_binary(native_fmu_dir, stripped, tmp_p
     original = run_plant(native_fmu_dir / "OrthoglidePlant.fmu", PARAMETERS, _forces, 120)
     again = run_plant(rebuilt, PARAMETERS, _forces, 120)
     # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same
-    worst = max(abs(a - b) / max(abs(a), abs(b), 1e-300) for ra, rb in zip(original, again) for a, b in zip(ra, rb))
+    worst = row_difference(original, again)
     assert worst <= 1e-12
 
 

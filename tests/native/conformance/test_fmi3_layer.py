@@ -13,7 +13,7 @@ from fmpy import read_model_description
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus.compiler import find_c_compiler
-from native_helpers import HOSTS, SANITIZE, compile_host, run_host, unzip, value_reference
+from native_helpers import HOSTS, SANITIZE, compile_host, run_host, run_misuse, unzip, value_reference
 
 HOST = HOSTS / "fmi3_host.c"
 OK, DISCARD, ERROR = 0, 2, 3
@@ -37,18 +37,8 @@ def sanitized(native_fmi3_fmu_dir, tmp_path_factory):
 @pytest.fixture(scope="module")
 def misuse(sanitized):
     host, library, token, resources, md = sanitized
-    result = run_host(host, "misuse", library, token, resources, value_reference(md, "platform_mass"), -1.0, value_reference(md, "force_1"),
-                  value_reference(md, "q_1"), value_reference(md, "time"))
-    assert result.returncode == 0, result.stderr
-    assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
-    statuses, log = {}, []
-    for line in result.stdout.splitlines():
-        if line.startswith("log "):
-            log.append(line)
-        else:
-            name, value = line.rsplit(" ", 1)
-            statuses[name] = value
-    return statuses, log
+    return run_misuse(host, library, token, resources, value_reference(md, "platform_mass"), -1.0,
+                      value_reference(md, "force_1"), value_reference(md, "q_1"), value_reference(md, "time"))
 
 
 REFUSED_INSTANTIATIONS = ("instantiate_wrong_token", "instantiate_null_name", "instantiate_null_token_no_logger",

@@ -13,7 +13,7 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
-from native_helpers import HOSTS, SANITIZE, compile_host, run_host, unzip, value_reference
+from native_helpers import HOSTS, SANITIZE, compile_host, run_host, run_misuse, unzip, value_reference
 
 HOST = HOSTS / "fmu_host.c"
 OK, ERROR = 0, 3
@@ -53,17 +53,8 @@ def _roles(md):
 def misuse(sanitized):
     host, library, guid, uri, md = sanitized
     bad, value, settable, output = _roles(md)
-    result = run_host(host, "misuse", library, guid, uri, bad.valueReference, value, settable.valueReference,
-                  output.valueReference)
-    assert result.returncode == 0, result.stderr
-    assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr
-    statuses, log = {}, []
-    for line in result.stdout.splitlines():
-        if line.startswith("log "):
-            log.append(line)
-        else:
-            name, value = line.rsplit(" ", 1)
-            statuses[name] = value
+    statuses, log = run_misuse(host, library, guid, uri, bad.valueReference, value, settable.valueReference,
+                               output.valueReference)
     return statuses, log, md
 
 

@@ -13,8 +13,8 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
-from native_helpers import (HOSTS, compile_host, compile_win64_host, find_wine, pe_exports, pe_imports, unzip,
-                            wine_environment, windows_path)
+from native_helpers import (HOSTS, compile_host, compile_win64_host, find_wine, host_rows, pe_exports, pe_imports,
+                            row_difference, unzip, wine_environment, windows_path)
 
 HOST = HOSTS / "fmu_host.c"
 
@@ -103,11 +103,9 @@ def test_dll_steps_under_wine64_like_the_linux64_binary(plant, tmp_path):
     windows = subprocess.run([wine, str(exe), "run", dll, md.guid, uri, *args], capture_output=True, text=True,
                              env=wine_environment(), timeout=300)
     assert windows.returncode == 0, windows.stderr
-    rows_linux = [list(map(float, line.split())) for line in linux.splitlines()]
-    rows_windows = [list(map(float, line.split())) for line in windows.stdout.replace("\r", "").splitlines()]
+    rows_linux, rows_windows = host_rows(linux), host_rows(windows.stdout)
     assert len(rows_windows) == len(rows_linux) == 201
-    worst = max(abs(a - b) / max(abs(a), abs(b), 1e-300) for ra, rb in zip(rows_linux, rows_windows)
-                for a, b in zip(ra, rb))
+    worst = row_difference(rows_linux, rows_windows)
     print(f"win64 vs linux64: largest relative difference {worst:.3g}")
     assert worst <= 1e-12, worst
     assert rows_windows[-1][1] > rows_windows[0][1] + 1e-3  # the y carriage rose (m)
