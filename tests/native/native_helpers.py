@@ -146,10 +146,12 @@ def find_wine() -> str | None:
     return shutil.which("wine64") or next((p for p in ("/usr/lib/wine/wine64",) if os.access(p, os.X_OK)), None)
 
 
-def wine_environment() -> dict[str, str]:
-    """The environment of a wine64 run: one wine prefix per user in the temporary folder, no debug output."""
+def run_under_wine(wine: str, exe: Path, *args) -> subprocess.CompletedProcess:
+    """Run the win64 program ``exe`` with ``args`` under the wine64 loader ``wine``: one wine prefix
+    per user in the temporary folder (set up once, seconds), no wine debug output."""
     prefix = Path(tempfile.gettempdir()) / f"orthoglide-wine-{os.getuid()}"
-    return dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+    env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+    return subprocess.run([wine, str(exe), *map(str, args)], capture_output=True, text=True, env=env, timeout=300)
 
 
 def windows_path(path: Path) -> str:

@@ -8,7 +8,6 @@ about 1e-18 that the two runtimes round differently)."""
 from __future__ import annotations
 
 import shutil
-import subprocess
 import zipfile
 from pathlib import Path
 
@@ -17,7 +16,7 @@ import pytest
 from fmpy import read_model_description
 
 from native_fmus.compiler import MINGW
-from native_helpers import HOSTS, compile_win64_host, find_wine, wine_environment, windows_path
+from native_helpers import HOSTS, compile_win64_host, find_wine, run_under_wine, windows_path
 from orthoglide.references import REFERENCES_ROOT
 
 HOST = HOSTS / "fmu_host.c"
@@ -44,9 +43,8 @@ def test_the_win64_dll_under_wine_reproduces_the_default_reference(native_fmu_di
     reference = np.genfromtxt(REFERENCES_ROOT / model / f"{model}_out.csv", delimiter=",", names=True)
     columns = reference.dtype.names[1:]
     dll = windows_path(tmp_path / "binaries" / "win64" / f"{model}.dll")
-    run = subprocess.run([WINE, str(host), "run", dll, md.guid, (tmp_path / "resources").as_uri(),
-                          str(len(reference) - 1), md.defaultExperiment.stepSize, *(f"o:{vr[c]}" for c in columns)],
-                         capture_output=True, text=True, env=wine_environment(), timeout=300)
+    run = run_under_wine(WINE, host, "run", dll, md.guid, (tmp_path / "resources").as_uri(), len(reference) - 1,
+                         md.defaultExperiment.stepSize, *(f"o:{vr[c]}" for c in columns))
     assert run.returncode == 0, run.stderr
     rows = np.array([[float(x) for x in line.split()] for line in run.stdout.replace("\r", "").splitlines()])
     expected = np.column_stack([reference[c] for c in columns])

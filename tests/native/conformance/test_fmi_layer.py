@@ -13,7 +13,7 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
-from native_helpers import HOSTS, SANITIZE, compile_host, run_host, run_misuse, unzip, value_reference
+from native_helpers import HOSTS, SANITIZE, compile_host, run_host, run_misuse, unzip
 
 HOST = HOSTS / "fmu_host.c"
 OK, ERROR = 0, 3

@@ -17,7 +17,7 @@ from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
 from native_helpers import (HOSTS, compile_host, compile_win64_host, find_wine, fmi3_functions, host_rows, pe_exports,
-                            pe_imports, row_difference, unzip, wine_environment, windows_path)
+                            pe_imports, row_difference, run_under_wine, unzip, windows_path)
 
 HOST = HOSTS / "fmi3_host.c"
 
@@ -74,8 +74,7 @@ def test_dll_steps_under_wine64_like_the_linux_binary(native_fmi3_fmu_dir, tmp_p
                            check=True).stdout
     dll = windows_path(folder / "binaries" / "x86_64-windows" / "OrthoglidePlant.dll")
     resources = windows_path(folder / "resources") + "\\"
-    windows = subprocess.run([wine, str(exe), "run", dll, md.guid, resources, *args], capture_output=True,
-                             text=True, env=wine_environment(), timeout=300)
+    windows = run_under_wine(wine, exe, "run", dll, md.guid, resources, *args)
     assert windows.returncode == 0, windows.stderr
     rows_linux, rows_windows = host_rows(linux), host_rows(windows.stdout)
     assert len(rows_windows) == len(rows_linux) == 201

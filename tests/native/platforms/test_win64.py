@@ -14,7 +14,7 @@ from fmpy import read_model_description
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import MINGW
 from native_helpers import (HOSTS, compile_host, compile_win64_host, find_wine, host_rows, pe_exports, pe_imports,
-                            row_difference, unzip, wine_environment, windows_path)
+                            row_difference, run_under_wine, unzip, windows_path)
 
 HOST = HOSTS / "fmu_host.c"
 
@@ -100,8 +100,7 @@ def test_dll_steps_under_wine64_like_the_linux64_binary(plant, tmp_path):
                             folder / "binaries" / "linux64" / "OrthoglidePlant.so", md.guid, uri, *args],
                            capture_output=True, text=True, check=True).stdout
     dll = windows_path(folder / "binaries" / "win64" / "OrthoglidePlant.dll")
-    windows = subprocess.run([wine, str(exe), "run", dll, md.guid, uri, *args], capture_output=True, text=True,
-                             env=wine_environment(), timeout=300)
+    windows = run_under_wine(wine, exe, "run", dll, md.guid, uri, *args)
     assert windows.returncode == 0, windows.stderr
     rows_linux, rows_windows = host_rows(linux), host_rows(windows.stdout)
     assert len(rows_windows) == len(rows_linux) == 201
