@@ -17,6 +17,8 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.variables import Boolean, Integer, Real, String
 
+from orthoglide_control.sampling import SAMPLE_TIME
+
 from .build_info import check_same_build
 from .variables import UNITS, Var
 
@@ -42,7 +44,7 @@ class DescribedSlave(Fmi2Slave):
     VARIABLES: ClassVar[tuple[Var, ...]] = ()
     FEEDTHROUGH: ClassVar[bool] = False
     DESCRIPTION: ClassVar[str] = ""
-    STEP_SIZE: ClassVar[float] = 2.5e-3
+    STEP_SIZE: ClassVar[float] = SAMPLE_TIME  # Te [s]: the DefaultExperiment's step
     STOP_TIME: ClassVar[float] = 1.0
 
     author = "orthoglide-fmi"

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 
 from .rst import RstController
+from .sampling import SAMPLE_TIME
 
 __all__ = ["ctc_gains", "ctc_rst"]
 
@@ -60,7 +61,7 @@ def ctc_gains(xi: float = 1.0, omega_r: float = 50.0) -> tuple[float, float, flo
     return gains
 
 
-def ctc_rst(xi: float = 1.0, omega_r: float = 50.0, N: float = 30.0, Te: float = 2.5e-3) -> RstController:
+def ctc_rst(xi: float = 1.0, omega_r: float = 50.0, N: float = 30.0, Te: float = SAMPLE_TIME) -> RstController:
     """CTC outer loop in RST form (corrected eq. 5, Tustin).
 
     Parameters

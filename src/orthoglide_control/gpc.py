@@ -16,12 +16,13 @@ import math
 import numpy as np
 
 from .rst import RstController
+from .sampling import SAMPLE_TIME
 
 __all__ = ["carima_double_integrator", "diophantine_ef", "diophantine_gh",
            "gpc_gain", "gpc_rst"]
 
 
-def carima_double_integrator(Te: float = 2.5e-3, delay: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def carima_double_integrator(Te: float = SAMPLE_TIME, delay: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Exact ZOH sampling of ``q̈ = w``: ``A = 1 - 2z⁻¹ + z⁻²``, ``B = Te²/2 (1 + z⁻¹)``.
 
     Parameters
@@ -148,7 +149,7 @@ def gpc_gain(G_step: np.ndarray, N1: int, N2: int, Nu: int, lam: float) -> np.nd
 
 
 def gpc_rst(A, B, N1: int = 1, N2: int = 10, Nu: int = 1, lam: float = 1e-9,
-            Te: float = 2.5e-3) -> RstController:
+            Te: float = SAMPLE_TIME) -> RstController:
     """GPC law of eq. 7 as an RST controller (eq. 8).
 
     Parameters

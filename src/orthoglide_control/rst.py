@@ -21,6 +21,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
+from .sampling import SAMPLE_TIME
+
 __all__ = ["RstController", "RstFilter", "MAX_COEFFICIENTS"]
 
 #: Most coefficients an R, S or T polynomial may have: the native controller FMUs hold the law in
@@ -77,7 +79,7 @@ class RstController:
     S: tuple[float, ...]
     T: tuple[float, ...]
     T_lead: int = 0
-    Te: float = 2.5e-3
+    Te: float = SAMPLE_TIME
     design: dict = field(default_factory=dict, hash=False)
 
     def __post_init__(self) -> None:

@@ -19,9 +19,12 @@ from typing import Mapping
 
 from .errors import ParameterError
 
-__all__ = ["RobotParameters", "Workspace", "NOMINAL_LEG_LENGTH", "Declared", "declared_parameters"]
+__all__ = ["RobotParameters", "Workspace", "NOMINAL_LEG_LENGTH", "NOMINAL_FORCE", "Declared",
+           "declared_parameters"]
 
 NOMINAL_LEG_LENGTH = 0.31058  # L [m]
+#: The prototype's nominal actuator force [N], which the paper measures GPC's noisy forces against (Fig. 13).
+NOMINAL_FORCE = 400.0
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from fmu_support.robot_parameters import declared
 from orthoglide_control.sampling import PREVIEW_STEPS, PREVIEW_STEPS_RANGE, SAMPLE_TIME, SAMPLE_TIME_RANGE
 from fmu_support.workarounds import hold_script_namespace
 from orthoglide_model import RobotParameters, igm
-from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
+from orthoglide_model.parameters import NOMINAL_FORCE, NOMINAL_LEG_LENGTH
 from orthoglide_model.trajectories import PLANES, SHAPES, check_feasible, make_trajectory
 
 hold_script_namespace(globals())  # runs at every instantiation: see fmu_support.workarounds
@@ -58,7 +58,7 @@ VARIABLES = (
         min=SAMPLE_TIME_RANGE[0], max=SAMPLE_TIME_RANGE[1]),
     Var("leg_length", "parameter", "Nominal leg length L of the IGM [m]", "m", L0, min=_LEG.low, max=_LEG.high),
     Var("force_limit", "parameter", "Refuse a figure whose nominal inverse-dynamics forces exceed "
-        "this, 0 = no check [N]", "N", 400.0, min=0.0, max=1e5),
+        "this, 0 = no check [N]", "N", NOMINAL_FORCE, min=0.0, max=1e5),
 )
 
 _OUTPUT_NAMES = tuple(v.name for v in VARIABLES if v.kind == "output")

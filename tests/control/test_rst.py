@@ -115,8 +115,18 @@ def test_reset_at_rest_gives_zero(default_designs):
             assert abs(f.commit(0.31058, 0.31058)) < 1e-6 * max(abs(c) for c in rst.R)
 
 
-def test_rst_module_imports_only_stdlib():
-    tree = ast.parse(Path(__file__).resolve().parents[2].joinpath("src/orthoglide_control/rst.py").read_text())
+def _imported_names(module: str) -> set[str]:
+    """Top-level names of the imports of ``src/orthoglide_control/<module>.py``, relative ones as ``.name``."""
+    source = Path(__file__).resolve().parents[2].joinpath(f"src/orthoglide_control/{module}.py").read_text()
+    tree = ast.parse(source)
     names = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    names |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-    assert names <= {"__future__", "json", "math", "dataclasses", "typing"}
+    names |= {("." if n.level else "") + n.module.split(".")[0]
+              for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    return names
+
+
+def test_rst_module_imports_only_stdlib():
+    # the controller FMUs run rst.py with the standard library only; its one sibling, sampling.py
+    # (the sample time Te), imports nothing
+    assert _imported_names("rst") <= {"__future__", "json", "math", "dataclasses", "typing", ".sampling"}
+    assert _imported_names("sampling") <= {"__future__"}

@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from orthoglide_model.parameters import NOMINAL_FORCE
+
 from .metrics import TIME, force_columns, require_columns, time_column
 
 __all__ = ["force_excess_share", "force_noise_rms", "force_peak"]
@@ -63,7 +65,7 @@ def force_peak(df: pd.DataFrame) -> float:
     return float(np.abs(df[cols].to_numpy(dtype=float)).max())
 
 
-def force_excess_share(df: pd.DataFrame, limit: float = 400.0) -> float:
+def force_excess_share(df: pd.DataFrame, limit: float = NOMINAL_FORCE) -> float:
     """Share [1] of the samples in which some ``|controller.force_i|`` exceeds ``limit`` [N].
 
     The paper (Fig. 13) calls the noise on GPC's forces "very high since the nominal actuator force

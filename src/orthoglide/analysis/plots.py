@@ -20,6 +20,8 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from orthoglide_model.parameters import NOMINAL_FORCE
+
 from .metrics import (
     AXES,
     TIME,
@@ -42,7 +44,7 @@ __all__ = [
 ]
 
 #: Nominal actuator force quoted by the paper for Fig. 13 [N].
-NOMINAL_FORCE_N = 400.0
+NOMINAL_FORCE_N = NOMINAL_FORCE
 
 MM_PER_M = 1e3
 _AXIS_NAMES = {1: "x", 2: "y", 3: "z"}

@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from orchestration.results import atomic_write_text, ensure_writable_folder
+from orthoglide_model.parameters import NOMINAL_FORCE
 
 from ..analysis.force_metrics import force_excess_share
 from ..analysis.load_step import load_step_metrics
@@ -212,7 +213,8 @@ def tracking_table(jobs: list[RunJob], runs_dir: Path, ok: set[str]) -> pd.DataF
     return metrics_table(rows)
 
 
-def force_excess_table(jobs: list[RunJob], runs_dir: Path, ok: set[str], limit: float = 400.0) -> pd.DataFrame:
+def force_excess_table(jobs: list[RunJob], runs_dir: Path, ok: set[str],
+                       limit: float = NOMINAL_FORCE) -> pd.DataFrame:
     """Per controller, the share of samples of the noisy tracking runs with a force beyond ``limit`` [N]."""
     shares: dict[str, list[float]] = {}
     for job in jobs:

@@ -7,7 +7,7 @@ import argparse
 import math
 from typing import Callable
 
-__all__ = ["number", "integer"]
+__all__ = ["number", "integer", "compact"]
 
 
 def number(name: str, unit: str = "", low: float | None = None, strict: bool = False,
@@ -50,3 +50,11 @@ def integer(name: str, low: int | None = None, high: int | None = None) -> Calla
             raise argparse.ArgumentTypeError(f"{name} = {value} must be {wanted}")
         return value
     return parse
+
+
+def compact(value: float) -> str:
+    """A number as the help texts write it: ``2.5e-3``, ``1e-5`` below 0.01, else ``%g`` (``1``, ``30``)."""
+    if value != 0.0 and abs(value) < 1e-2:
+        mantissa, exponent = f"{value:e}".split("e")
+        return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+    return f"{value:g}"

@@ -11,12 +11,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import sys
 
 from orthoglide_control.sampling import PREVIEW_STEPS_RANGE, SAMPLE_TIME, SAMPLE_TIME_RANGE
 
-from .argtypes import integer, number
+from .argtypes import compact, integer, number
 
 __all__ = ["add_design_parser", "run_design", "parse_envelope", "parse_coefficients"]
 
@@ -53,11 +52,6 @@ def parse_coefficients(text: str) -> tuple:
 _MAX_HORIZON = PREVIEW_STEPS_RANGE[1]  # [samples]: the largest preview_steps the controller FMUs accept
 
 
-def _short(value: float) -> str:
-    """A bound as the help writes it: ``1e-5``, ``1``."""
-    return re.sub(r"e([+-])0*(\d)", r"e\1\2", f"{value:g}")
-
-
 def add_design_parser(subparsers) -> argparse.ArgumentParser:
     """Register the ``design`` sub-command on an argparse ``subparsers`` object."""
     p = subparsers.add_parser("design", help="design an RST outer loop (CTC, GPC, RGPC) and check it",
@@ -70,7 +64,7 @@ def add_design_parser(subparsers) -> argparse.ArgumentParser:
     g = p.add_argument_group("tuning (defaults: the paper's)")
     low, high = SAMPLE_TIME_RANGE  # the controller FMUs' sample_time range
     g.add_argument("--Te", type=number("--Te", "s", low=low, high=high),
-                   help=f"sample period [s], in [{_short(low)}, {_short(high)}]; default {_DEF['Te']}")
+                   help=f"sample period [s], in [{compact(low)}, {compact(high)}]; default {_DEF['Te']}")
     g.add_argument("--xi", type=number("--xi", low=0.0, strict=True), help=f"CTC damping ratio ξ [-]; default {_DEF['xi']}")
     g.add_argument("--omega-r", type=number("--omega-r", low=0.0, strict=True), help=f"CTC pulsation ω_r [rad/s]; default {_DEF['omega_r']}")
     g.add_argument("--derivative-filter-n", type=number("--derivative-filter-n", low=0.0, strict=True),

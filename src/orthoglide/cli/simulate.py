@@ -6,8 +6,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from orthoglide_control.sampling import SAMPLE_TIME
+
 from ..progress import progress_callback
-from .argtypes import number
+from .argtypes import compact, number
 from .scenario_options import add_scenario_options, scenario_from_args
 
 __all__ = ["add_run_parser"]
@@ -54,8 +56,8 @@ def add_run_parser(sub) -> None:
                        "paths and parameters, connections 'a.x -> b.y') with the FMPy master")
     p.add_argument("system", help="system description (JSON)")
     p.add_argument("--stop-time", type=number("--stop-time", "s", 0.0, strict=True), required=True, help="end time [s]")
-    p.add_argument("--step-size", type=number("--step-size", "s", 0.0, strict=True), default=2.5e-3,
-                   help="communication step [s] (default: 2.5e-3, the controllers' sample time)")
+    p.add_argument("--step-size", type=number("--step-size", "s", 0.0, strict=True), default=SAMPLE_TIME,
+                   help=f"communication step [s] (default: {compact(SAMPLE_TIME)}, the controllers' sample time)")
     p.add_argument("--exchange", choices=("ordered", "jacobi"), default="ordered", help="data exchange")
     p.add_argument("--fmus", default="fmus", help="folder with manifest.json for the side-car (default: fmus)")
     p.add_argument("--out", required=True, help="result CSV")
