@@ -118,10 +118,10 @@ def _tls_files(args: argparse.Namespace):
 def _signals_interrupt():
     """SIGTERM (and SIGINT) raise CampaignInterrupted in the main thread, so that the campaign writes
     its tables and the client closes before the process ends."""
-    from ..campaigns.montecarlo.config import CampaignInterrupted
+    from ..campaigns.montecarlo.interrupts import raise_or_hold
 
     def handler(number, _frame):
-        raise CampaignInterrupted(number, signal.Signals(number).name)
+        raise_or_hold(number)  # at once, or when the client's current wait on Dask returns
 
     if threading.current_thread() is not threading.main_thread():
         yield

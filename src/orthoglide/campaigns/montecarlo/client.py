@@ -14,6 +14,7 @@ import time
 
 from .config import ClusterError, MonteCarloError, SchedulerLost, check_scheduler_address
 from .environment import ADVICE, WorkerEnvironmentError, installed_path
+from .interrupts import held
 from .tls import TlsFiles, connection_error, security
 
 __all__ = ["POLL_S", "open_client", "Watchdog", "batch_outcomes", "forget_plugin", "quiet_client_logs", "close_client"]
@@ -122,10 +123,11 @@ def _result(future, watchdog: Watchdog):
     task's result dies before the client has it, the scheduler computes the task again, and there
     may be no worker left to do it (measured: the client waited on that result for ever)."""
     while True:
-        try:
-            return future.result(timeout=POLL_S)
-        except TimeoutError:
-            watchdog.check()
+        with held():  # a stop signal raised inside Dask's sync makes distributed log a traceback
+            try:
+                return future.result(timeout=POLL_S)
+            except TimeoutError:
+                watchdog.check()
 
 
 def forget_plugin(client, plugin: str) -> None:

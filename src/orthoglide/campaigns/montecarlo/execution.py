@@ -33,6 +33,7 @@ from .summary import write_tables
 from .tls import TlsFiles, resolve_tls
 from .worker import FmuBundle, run_tasks
 from .client import POLL_S, Watchdog, batch_outcomes, close_client, forget_plugin, open_client, quiet_client_logs
+from .interrupts import held
 
 __all__ = ["MonteCarloOutcome", "run_montecarlo"]
 
@@ -168,7 +169,8 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
             if not in_flight:
                 return runs
             try:
-                done, _ = wait(list(in_flight), timeout=POLL_S, return_when="FIRST_COMPLETED")
+                with held():  # a stop signal is raised once the wait returns (interrupts.py says why)
+                    done, _ = wait(list(in_flight), timeout=POLL_S, return_when="FIRST_COMPLETED")
             except TimeoutError:
                 continue
             except CancelledError:  # the client cancels its futures when it loses the scheduler
