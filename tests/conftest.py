@@ -14,15 +14,14 @@ FMU_DIR = ROOT / "fmus"
 
 
 def _build_is_current() -> bool:
-    from orthoglide.build import FMU_SOURCES, SRC_ROOT
-    from fmu_support.build_info import BUNDLED_PACKAGES, source_hash
+    from orthoglide.build import FMU_SOURCES, build_hash
     from native_fmus.ls_ref import references_hash
 
     manifest = FMU_DIR / "manifest.json"
     if not manifest.exists():
         return False
     data = json.loads(manifest.read_text())
-    if data.get("source_hash") != source_hash([SRC_ROOT / n for n in BUNDLED_PACKAGES]):
+    if data.get("build_hash") != build_hash():  # packages, FMU scripts, loader patch and shim, build code
         return False
     if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
         return False

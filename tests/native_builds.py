@@ -24,7 +24,8 @@ def native_build_is_current(fmu_dir: Path, folder: str) -> bool:
         return False
     if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
         return False
-    if data.get("source_hash") != json.loads(python_manifest.read_text()).get("source_hash"):
+    twins = json.loads(python_manifest.read_text())
+    if data.get("source_hash") != twins.get("source_hash") or data.get("twins_build_hash") != twins.get("build_hash"):
         return False
     win64 = shutil.which(MINGW) is not None
     fmus = data.get("fmus", {})

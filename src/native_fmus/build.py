@@ -50,14 +50,22 @@ def _fmi_header_dir() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
+def _twins_build_hash(python_fmu_dir: Path) -> str | None:
+    """The ``build_hash`` of the pythonfmu build the twins come from (their interface is read from
+    those FMUs, so a rebuilt twin makes these stale), or None without its manifest."""
+    manifest = python_fmu_dir / "manifest.json"
+    return json.loads(manifest.read_text()).get("build_hash") if manifest.is_file() else None
+
+
 def native_source_hash(root: Path = NATIVE_ROOT) -> str:
     """SHA-256 over the relative paths and contents of every C file under ``native/`` and of the
     builder's own Python files (a change of either makes the native FMUs stale)."""
     digest = hashlib.sha256()
-    files = sorted(p for p in root.rglob("*") if p.suffix in (".c", ".h"))
-    files += sorted(Path(__file__).parent.glob("*.py"))
-    for path in files:
-        digest.update(f"{path.name}\n".encode())
+    builder = Path(__file__).parent
+    files = [(p, p.relative_to(root)) for p in sorted(root.rglob("*")) if p.suffix in (".c", ".h")]
+    files += [(p, Path("native_fmus") / p.name) for p in sorted(builder.glob("*.py"))]
+    for path, name in files:  # the relative path: a file moved to another model's folder counts
+        digest.update(f"{name.as_posix()}\n".encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
 
@@ -227,7 +235,8 @@ def build_native_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str |
     wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
     native_hash = native_source_hash()
     manifest = {**dict(variant.build_info), "native_source_hash": native_hash,
-                "references_hash": references_hash(), "fmus": {}}
+                "twins_build_hash": _twins_build_hash(python_fmu_dir), "references_hash": references_hash(),
+                "fmus": {}}
     with tempfile.TemporaryDirectory(prefix="native_build_") as tmp:
         staging = Path(tmp)
         for model in wanted:

@@ -11,6 +11,7 @@ failed build leaves the previous FMUs untouched.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import platform
 import shutil
@@ -30,7 +31,7 @@ from fmu_support.loader.shim import SOURCE as SHIM_SOURCE
 from native_fmus.ls_ref import add_ls_ref, references_hash
 from .errors import BuildError
 
-__all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "BuildError", "SRC_ROOT"]
+__all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "build_hash", "BuildError", "SRC_ROOT"]
 
 SRC_ROOT = Path(fmu_support.__file__).resolve().parent.parent
 
@@ -53,6 +54,26 @@ FMU_SOURCES: tuple[FmuSource, ...] = (
     FmuSource("GpcController", "controller_fmu/GpcController.py", "gpc"),
     FmuSource("RgpcController", "controller_fmu/RgpcController.py", "rgpc"),
 )
+
+
+def build_hash(src_root: Path = SRC_ROOT) -> str:
+    """SHA-256 over everything the pythonfmu build reads under ``src_root``: the bundled packages'
+    source hash (which the FMUs check at run time), and the FMU scripts, the packages' other files
+    (the loader's patch and C shim) and the build's own code, which that hash leaves out. The
+    manifest records it, so that a change to any of them makes the built FMUs stale."""
+    digest = hashlib.sha256(source_hash([src_root / name for name in BUNDLED_PACKAGES]).encode())
+    for path in _build_inputs(src_root):
+        digest.update(f"{path.relative_to(src_root).as_posix()}\n".encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _build_inputs(src_root: Path) -> list[Path]:
+    scripts = [src_root / source.script for source in FMU_SOURCES]
+    other = [path for name in BUNDLED_PACKAGES for path in (src_root / name).rglob("*")
+             if path.is_file() and path.suffix not in (".py", ".pyc") and "__pycache__" not in path.parts]
+    code = [src_root / "orthoglide" / "build.py", src_root / "native_fmus" / "ls_ref.py"]
+    return sorted(set(scripts + other + code))
 
 
 def write_rst_designs(controller: str, folder: Path) -> Path:
@@ -102,7 +123,8 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
                          f"{[s.model_identifier for s in FMU_SOURCES]}")
     packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
     digest = source_hash(packages)
-    manifest = {"source_hash": digest, "references_hash": references_hash(), "versions": _versions(), "fmus": {}}
+    manifest = {"source_hash": digest, "build_hash": build_hash(), "references_hash": references_hash(),
+                "versions": _versions(), "fmus": {}}
     try:  # pythonfmu's loader compiled from its sources with our fixes, and its shim (fmu_support.loader)
         loader = loader_library(progress) if supported()[0] else None
     except LoaderError as err:
