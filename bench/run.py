@@ -26,6 +26,8 @@ import platform
 import time
 from pathlib import Path
 
+from orthoglide_control.sampling import SAMPLE_TIME  # Te [s]: every loop's communication step
+
 LOOP_STOP_TIME = 20.0  # [s] simulated by the loop-only comparison of native and pass-through FMUs
 MONTECARLO_SAMPLES = 60  # samples (x 3 controllers x 3 runs) of the Monte Carlo throughput, both flavours
 HERE = Path(__file__).resolve().parent
@@ -59,14 +61,14 @@ def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "g
         sc = Scenario(controller=controller, trajectory="triangle", max_acceleration=1.0,
                       fmu_dir=str(fmu_dir or ROOT / "fmus"), stop_time=stop_time)
         spec, stop = build_system(sc)
-        master = Master(spec, 2.5e-3, reuse_extraction=reuse_extraction, loop=loop)
+        master = Master(spec, SAMPLE_TIME, reuse_extraction=reuse_extraction, loop=loop)
         wall = _best(lambda: master.run(stop), repeat)
         # loop-only time: the master's run minus a run of zero length is not possible (stop > 0), so
         # measure a 1-sample run for the fixed cost (load, instantiate, initialise, free)
-        fixed = _best(lambda: master.run(2.5e-3), repeat)
+        fixed = _best(lambda: master.run(SAMPLE_TIME), repeat)
         out[controller] = {"simulated_s": stop, "master_wall_s": wall, "master_fixed_cost_s": fixed,
                            "rtf_master": stop / wall, "rtf_master_loop_only": stop / max(wall - fixed, 1e-9),
-                           "us_per_step_master": (wall - fixed) / round(stop / 2.5e-3) * 1e6}
+                           "us_per_step_master": (wall - fixed) / round(stop / SAMPLE_TIME) * 1e6}
         if not with_direct:
             continue
         rst = design(controller)  # the offline design is not part of the loop
@@ -74,7 +76,7 @@ def closed_loop(repeat: int, fmu_dir: Path | None = None, controllers=("ctc", "g
         direct = _best(lambda: direct_loop(sc, stop, rst=rst), repeat)
         out[controller].update({"direct_wall_s": direct, "rtf_direct": stop / direct,
                                 "fmi_layer_ratio": (wall - fixed) / direct,
-                                "us_per_step_direct": direct / round(stop / 2.5e-3) * 1e6})
+                                "us_per_step_direct": direct / round(stop / SAMPLE_TIME) * 1e6})
     return out
 
 
@@ -231,8 +233,8 @@ def hosts_against_master(flavour: str = "python", repeat: int = 3) -> dict:
     sc = Scenario(controller="gpc", trajectory="triangle", max_acceleration=1.0, exchange="jacobi",
                   fmu_dir=flavour_dir(ROOT / "fmus", flavour))
     spec, stop = build_system(sc)
-    master = Master(spec, 2.5e-3, exchange="jacobi")
-    h = 2.5e-3
+    master = Master(spec, SAMPLE_TIME, exchange="jacobi")
+    h = SAMPLE_TIME
     out = {"simulated_s": stop, "load_average_1min_before": os.getloadavg()[0], "repeat": repeat,
            "our_master_s": _best(lambda: master.run(stop), repeat),
            "short_stop_s": HOST_SHORT_STOP_S, "long_stop_s": HOST_LONG_STOP_S}

@@ -2,7 +2,8 @@
 declared, and every other module (Python or C) reads it from there.
 
 A second literal of, say, the sample time Te = 2.5e-3 s is a hand copy: the day the declaration
-moves, the copy silently keeps the old value. Python code is read with :mod:`ast` (a value in a
+moves, the copy silently keeps the old value. The product, its benchmarks and scripts are read
+(the tests may well write an expected value out). Python code is read with :mod:`ast` (a value in a
 docstring or a doctest is text, not a copy); the hand-written C sources are read as text, since
 their constants come from the headers generated out of the Python declarations.
 """
@@ -29,7 +30,7 @@ DECLARATIONS = (
 
 
 def python_files() -> list[Path]:
-    files = [*(ROOT / "src").rglob("*.py"), *(ROOT / "orchestration").rglob("*.py")]
+    files = [path for name in ("src", "orchestration", "bench", "scripts") for path in (ROOT / name).rglob("*.py")]
     return sorted(p for p in files if not any(part.endswith(".egg-info") for part in p.parts))
 
 

@@ -157,8 +157,10 @@ def test_no_import_cycles_in_src_and_orchestration():
 
 
 def test_no_module_is_over_400_lines():
-    modules = discover(PROJECT_FOLDERS)
-    assert {"orchestration.component", "orthoglide.analysis.metrics", "orthoglide_model.plant"} <= set(modules)
+    # the product's modules, and the benchmarks', scripts' and tests' too
+    modules = discover({**PROJECT_FOLDERS, **{ROOT / name: ROOT for name in ("bench", "scripts", "tests")}})
+    assert {"orchestration.component", "orthoglide.analysis.metrics", "orthoglide_model.plant",
+            "bench.stress_pythonfmu", "tests.native.native_helpers"} <= set(modules)
     too_long = [f"{path.relative_to(ROOT)} ({lines} lines)" for path in modules.values()
                 if (lines := path.read_text(encoding="utf-8").count("\n")) > MAX_LINES]
     assert not too_long, f"split these modules by concern (at most {MAX_LINES} lines each): " + ", ".join(too_long)
