@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["BuildError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
+__all__ = ["BuildError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "HostUnsupported", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
 
 
 class BuildError(OrthoglideError, RuntimeError):
@@ -55,6 +55,11 @@ class HostError(OrthoglideError, RuntimeError):
             text += f"\n  host output (last lines):\n    {tail}"
         super().__init__(text)
         self.host, self.message, self.log = host, message, log
+
+
+class HostUnsupported(HostError, ValueError):
+    """The host cannot run this SSP (an FMI version it does not load): a usage error, refused
+    before the host is started."""
 
 
 class MonteCarloError(OrthoglideError, ValueError):

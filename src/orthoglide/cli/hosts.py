@@ -43,11 +43,15 @@ def add_export_ssp_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def _cmd_host_run(args: argparse.Namespace) -> int:
+    from ..errors import HostUnsupported
     from ..interop.hosts import HostError, run_host
 
     try:
         run = run_host(args.host, args.ssp, out=args.out, stop_time=args.stop_time, proxy=args.proxy,
                        timeout=args.timeout, clean=args.clean_env, all_cpus=args.all_cpus)
+    except HostUnsupported as err:  # a usage error: the host was not started
+        print(f"orthoglide host-run: error: {err}", file=sys.stderr)
+        return 2
     except HostError as err:
         print(f"orthoglide host-run: {err}", file=sys.stderr)
         return 1

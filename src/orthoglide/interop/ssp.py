@@ -16,6 +16,9 @@ FMPy's ``simulate_ssp`` are all Jacobi hosts (docs/design.md §6), so the export
 ``orthoglide run --exchange jacobi``. A ``--param controller.loop_delay_steps=0`` override is
 kept (it is how the documentation shows what the wrong design does in such a host).
 
+FMI 3.0 FMUs (``--fmus fmus/native-fmi3``) get SSP 1.0 types (:data:`SSP_TYPES`: Float64 -> Real,
+Int32 -> Integer); a host that cannot load them is refused (:mod:`.hosts.fmi_versions`).
+
 The XML prefixes ``ssd:``, ``ssc:``, ``ssv:`` and ``osp:`` are the ones the SSP standard uses;
 ecos and libcosim match element names literally, so they must not be renamed.
 """
@@ -91,23 +94,48 @@ class SspSystem:
 
 
 # -- writing ------------------------------------------------------------------------------------
-def _format(fmi_type: str, value: object) -> str:
-    if fmi_type == "Real":
+#: SSP 1.0 connector/parameter type of each FMI 2.0 and FMI 3.0 variable type. SSP 1.0 knows
+#: Real, Integer, Boolean, String, Enumeration and Binary only (SystemStructureCommon.xsd):
+#: FMI 3.0's sized types map to the class they belong to. An ssc:Enumeration needs an
+#: ssd:Enumerations entry, so an enumeration is written as the Integer it is on the wire.
+SSP_TYPES = {"Real": "Real", "Float64": "Real", "Float32": "Real",
+             "Integer": "Integer", "Enumeration": "Integer",
+             **{f"{sign}Int{bits}": "Integer" for sign in ("", "U") for bits in (8, 16, 32, 64)},
+             "Boolean": "Boolean", "String": "String", "Binary": "Binary"}
+_INT32 = (-2**31, 2**31 - 1)  # the range of SSP 1.0's Integer (xs:int)
+
+
+def _ssp_type(fmi_type: str, where: str) -> str:
+    """The SSP 1.0 type of an FMI variable type; :class:`SspError` for one SSP 1.0 cannot carry."""
+    try:
+        return SSP_TYPES[fmi_type]
+    except KeyError:
+        raise SspError(f"{where} is an FMI {fmi_type}, which SSP 1.0 has no type for (it knows "
+                       "Real, Integer, Boolean, String, Enumeration, Binary)") from None
+
+
+def _format(ssp_type: str, value: object, where: str) -> str:
+    """``value`` as the ``value`` attribute of an SSV parameter of ``ssp_type``."""
+    if ssp_type == "Real":
         value = float(value)
         if not math.isfinite(value):
-            raise SspError(f"parameter value {value!r} is not finite")
+            raise SspError(f"{where} = {value!r} is not finite")
         return repr(value)
-    if fmi_type in ("Integer", "Enumeration"):
-        return str(int(value))
-    if fmi_type == "Boolean":
+    if ssp_type == "Integer":
+        value = int(value)
+        if not _INT32[0] <= value <= _INT32[1]:
+            raise SspError(f"{where} = {value} is outside SSP 1.0's Integer range [{_INT32[0]}, {_INT32[1]}]")
+        return str(value)
+    if ssp_type == "Boolean":
         return "true" if bool(value) else "false"
+    if ssp_type == "Binary":
+        return bytes(value).hex() if isinstance(value, (bytes, bytearray)) else str(value)
     return str(value)
 
 
-def _type_element(prefix: str, fmi_type: str, attrs: Mapping[str, str]) -> str:
-    kind = "Integer" if fmi_type == "Enumeration" else fmi_type
+def _type_element(prefix: str, ssp_type: str, attrs: Mapping[str, str]) -> str:
     text = "".join(f" {k}={quoteattr(v)}" for k, v in attrs.items() if v is not None)
-    return f"<{prefix}:{kind}{text}/>"
+    return f"<{prefix}:{ssp_type}{text}/>"
 
 
 def _ssv(name: str, parameters: Mapping[str, object], variables: Mapping) -> str:
@@ -117,10 +145,11 @@ def _ssv(name: str, parameters: Mapping[str, object], variables: Mapping) -> str
              "  <ssv:Parameters>"]
     for pname, value in parameters.items():
         var = variables[pname]
-        attrs = {"value": _format(var.type, value)}
-        if var.type == "Real" and var.unit:
+        kind = _ssp_type(var.type, f"{name}.{pname}")
+        attrs = {"value": _format(kind, value, f"parameter {name}.{pname}")}
+        if kind == "Real" and var.unit:
             attrs["unit"] = var.unit
-        lines.append(f"    <ssv:Parameter name={quoteattr(pname)}>{_type_element('ssv', var.type, attrs)}"
+        lines.append(f"    <ssv:Parameter name={quoteattr(pname)}>{_type_element('ssv', kind, attrs)}"
                      "</ssv:Parameter>")
     lines += ["  </ssv:Parameters>", "</ssv:ParameterSet>", ""]
     return "\n".join(lines)
@@ -161,6 +190,11 @@ def export_ssp(scenario: Scenario, out: str | Path, host: str = "ecos") -> Path:
     scenario = scenario.replace(exchange=HOST_EXCHANGE[host])
     spec, stop = build_system(scenario)
     mds = {c.name: read_model_description(str(c.path)) for c in spec.components}
+    from .hosts.fmi_versions import refusal
+
+    reason = refusal(host, {Path(c.path).name: mds[c.name].fmiVersion for c in spec.components}, HOSTS)
+    if reason:
+        raise SspError(f"--host {host}: {reason}")
     sources: dict[str, str] = {}
     for c in spec.components:
         source = f"resources/{Path(c.path).name}"
@@ -180,19 +214,21 @@ def export_ssp(scenario: Scenario, out: str | Path, host: str = "ecos") -> Path:
             units.setdefault(u.name, u)
         connectors = []
         for v in md.modelVariables:
+            real = SSP_TYPES.get(v.type) == "Real"
             if v.causality == "input" and (c.name, v.name) in connected_inputs:
                 kind = "input"
-            elif v.causality == "output" and v.type == "Real":
+            elif v.causality == "output" and real:
                 kind = "output"
             elif v.causality == "parameter" and v.name in c.parameters:
                 kind = "parameter"
             else:
                 continue
-            attrs = {"unit": v.unit} if v.type == "Real" and v.unit else {}
+            attrs = {"unit": v.unit} if real and v.unit else {}
             if v.unit and v.unit not in units:
                 raise SspError(f"{c.path}: variable {v.name} has unit {v.unit!r} without a UnitDefinition")
+            ssp_type = _ssp_type(v.type, f"{c.path}: variable {v.name}")
             connectors.append(f'        <ssd:Connector name={quoteattr(v.name)} kind="{kind}">'
-                              f"{_type_element('ssc', v.type, attrs)}</ssd:Connector>")
+                              f"{_type_element('ssc', ssp_type, attrs)}</ssd:Connector>")
         elements.append(
             f'    <ssd:Component name="{c.name}" type="application/x-fmu-sharedlibrary" '
             f'source={quoteattr(sources[c.name])}>\n'

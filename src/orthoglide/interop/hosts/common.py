@@ -24,7 +24,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from orchestration import write_result
-from ...errors import HostError
+from ...errors import HostError, HostUnsupported
 
 __all__ = ["HostError", "HostRun", "host_environment", "clean_environment", "run_process", "read_system",
            "write_host_result", "host_scratch", "DEFAULT_TIMEOUT"]
@@ -150,13 +150,19 @@ def read_system(host: str, ssp, stop_time: float | None):
     ------
     HostError
         An unreadable SSP, no step size, or a stop time that is not a whole number of steps.
+    HostUnsupported
+        An FMU of an FMI version the host cannot load (:mod:`.fmi_versions`).
     """
-    from ..ssp import SspError, read_ssp
+    from ..ssp import HOSTS, SspError, read_ssp
+    from .fmi_versions import fmu_versions, refusal
 
     try:
         system = read_ssp(ssp)
     except SspError as err:
         raise HostError(host, str(err)) from None
+    reason = refusal(host, fmu_versions(ssp, [c.source for c in system.components]), HOSTS)
+    if reason:
+        raise HostUnsupported(host, reason)
     h = system.step_size
     stop = system.stop_time if stop_time is None else float(stop_time)
     if not (math.isfinite(h) and h > 0):
