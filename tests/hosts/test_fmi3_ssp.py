@@ -121,7 +121,7 @@ LIBCOSIM_WHY, FMPY_WHY = "loads FMI 1.0 and 2.0 FMUs only", "instantiates every 
                                               ("fmpy-ssp", FMPY_WHY, False)])  # FMPy has no --clean-env
 def test_a_host_that_cannot_load_fmi3_is_refused_before_it_starts(fmi3_ssps, host, why, clean, tmp_path, capsys):
     out = tmp_path / "out.csv"
-    argv = ["host-run", "--host", host, str(fmi3_ssps["gpc"]), "--out", str(out)] + (["--clean-env"] if clean else [])
+    argv = ["host-run", "--host", host, str(fmi3_ssps["gpc"]), "--out", str(out), *(["--clean-env"] if clean else [])]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"orthoglide host-run: error: {host}: cannot run FMI 3.0 FMUs (GpcController.fmu, "
