@@ -1,6 +1,7 @@
 """The helpers the test folders of tests/native share, defined once: the twin comparisons (a native
-FMU against its pythonfmu twin), the unzipping and zipping of FMUs, the C test hosts of hosts/ (and
-their builds for linux and, under wine64, for win64), and the PE reader of the platform checks.
+FMU against its pythonfmu twin), the hostile rst_file values, the unzipping and zipping of FMUs, the
+C test hosts of hosts/ (and their builds for linux and, under wine64, for win64), and the PE reader
+of the platform checks.
 Driving one FMU with inputs is native_loop.py's."""
 
 from __future__ import annotations
@@ -68,6 +69,28 @@ def assert_same_interface(python_fmu: Path, native_fmu: Path) -> list[tuple[str,
     assert native.coSimulation.canHandleVariableCommunicationStepSize is False
     assert native.defaultExperiment.stepSize == python.defaultExperiment.stepSize
     return _dependencies(native)
+
+
+# -- hostile rst_file values ------------------------------------------------------------------------
+def hostile_rst_files(folder: Path) -> dict:
+    """{name: rst_file value} a hostile user could give a controller, made in ``folder``: deep
+    nesting, a number out of range, NaN, a bad escape, a truncated object, a long key, 5 MB, binary,
+    a FIFO (opening it would block: refused as "not a file" before that), a folder and /dev/zero."""
+    from orthoglide_control.designs import design
+
+    valid = design("ctc").to_json()
+    files = {"deep": '{"x": ' + "[" * 100000 + "]" * 100000 + "}", "huge_number": valid.replace('"Te": 0.0025', '"Te": 1e999'),
+             "nan_literal": '{"R": [NaN], "S": [1.0], "T": [1.0], "Te": 0.0025}', "bad_escape": '{"R\\u12": [1.0]}',
+             "unterminated": '{"R": [1.0', "long_key": '{"' + "k" * 100000 + '": 1}', "too_large": " " * (5 << 20) + valid}
+    paths = {}
+    for name, text in files.items():
+        paths[name] = folder / f"{name}.json"
+        paths[name].write_text(text)
+    paths["binary"] = folder / "binary.json"
+    paths["binary"].write_bytes(b'{"R": [1.0]\x00\xff\xfe}')
+    paths["fifo"] = folder / "fifo.json"
+    os.mkfifo(paths["fifo"])
+    return {**paths, "folder": folder, "dev_zero": "/dev/zero"}
 
 
 # -- archives ------------------------------------------------------------------------------------

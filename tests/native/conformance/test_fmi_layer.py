@@ -1,11 +1,13 @@
 """The shared FMI 2 layer under misuse, every native model built with -fsanitize=address,undefined:
 NULL arguments, unknown value references, calls in the wrong state, bad step sizes and a bad
 parameter give fmi2Error with a logged message, never a crash or a sanitizer report; a few steps of
-each sanitized model equal its shipped binary."""
+each sanitized model equal its shipped binary; the controllers' rst_file JSON reader refuses
+hostile files with its message, and reads the valid ones, without a sanitizer report."""
 
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 
 import pytest
@@ -13,7 +15,8 @@ from fmpy import read_model_description
 
 from native_fmus import NATIVE_MODELS
 from native_fmus.compiler import find_c_compiler
-from native_helpers import HOSTS, SANITIZE, compile_host, run_host, run_misuse, unzip
+from native_helpers import HOSTS, SANITIZE, compile_host, hostile_rst_files, run_host, run_misuse, unzip
+from native_helpers import value_reference
 
 HOST = HOSTS / "fmu_host.c"
 OK, ERROR = 0, 3
@@ -196,3 +199,98 @@ def test_bad_values_never_give_ok_with_a_non_finite_output(sanitized):
     assert silent == []  # every refusal logged
     steps = {c[0]: c[2] for c in calls if c[1] == "step" and c[0].startswith("h=")}
     assert all(status != OK for status in steps.values()), steps  # 0, < 0, NaN, Inf and 1e9 s
+
+
+# -- rst_file: the controllers' JSON reader (native/controller/rst_json.c) under the sanitizers -----
+
+CONTROLLERS = [m for m in MODELS if m.endswith("Controller")]
+DESIGN = "not a valid RST design: "
+#: the refusal of each hostile file (tests/native/twins checks the Python flavour refuses them too)
+HOSTILE_REFUSALS = {
+    "deep": DESIGN + "Nesting too deep: line 1 column 71 (char 70)",
+    "huge_number": DESIGN + "Te must be a finite sample period > 0 s, got inf",
+    "nan_literal": DESIGN + "R[0] must be finite, got nan",
+    "bad_escape": DESIGN + "Invalid \\u escape: line 1 column 5 (char 4)",
+    "unterminated": DESIGN + "Expecting ',' delimiter or ']': line 1 column 11 (char 10)",
+    "long_key": DESIGN + "RST data lacks key 'R'",
+    "too_large": re.compile(re.escape(DESIGN) + r"file of 52\d{5} bytes is larger than the 4194304 accepted"),
+    "binary": DESIGN + "the file contains a NUL byte: not JSON text",
+    "fifo": "not a file", "folder": "not a file", "dev_zero": "not a file",
+}
+
+
+def _edge_rst_files(folder, valid: str) -> dict:
+    """{name: (path, refusal or None for a file the reader accepts)}: texts that end inside a token
+    (the reader looks one character past it), and the largest accepted key, nesting and file."""
+    limit = 4 << 20  # the reader's MAX_FILE [bytes]
+    cases = {
+        "end_backslash": ('{"R\\', DESIGN + "Invalid escape: line 1 column 5 (char 4)"),
+        "end_u_escape": ('{"R\\u12', DESIGN + "Invalid \\u escape: line 1 column 5 (char 4)"),
+        "end_exponent": ('{"R": [1e', DESIGN + "Expecting exponent digits: line 1 column 8 (char 7)"),
+        "end_minus": ('{"R": [-', DESIGN + "Expecting value: line 1 column 8 (char 7)"),
+        "end_infinity": ('{"R": [Infinit', DESIGN + "Expecting value: line 1 column 8 (char 7)"),
+        "end_key": ('{"R"', DESIGN + "Expecting ':' delimiter: line 1 column 5 (char 4)"),
+        "end_colon": ('{"R":', DESIGN + "R must be a sequence of real numbers"),
+        "empty": ("", DESIGN + "Expecting value: line 1 column 1 (char 0)"),
+        "blank": (" \n\t ", DESIGN + "Expecting value: line 2 column 3 (char 4)"),
+        "nested_65": (valid[:-1] + ', "x": ' + "[" * 65 + "]" * 65 + "}",
+                      re.compile(re.escape(DESIGN) + r"Nesting too deep: line \d+ column \d+ \(char \d+\)")),
+        "over_limit": (" " * (limit + 1 - len(valid)) + valid, DESIGN + f"file of {limit + 1} bytes is larger than "
+                       f"the {limit} accepted"),
+        "nested_64": (valid[:-1] + ', "x": ' + "[" * 64 + "]" * 64 + "}", None),
+        "key_63": ('{"' + "k" * 63 + '": 1, ' + valid[1:], None),  # the reader's key buffer: 63 + NUL
+        "key_64": ('{"' + "k" * 64 + '": 1, ' + valid[1:], None),
+        "escapes": ('{"\\u0052\\n\\"": [1], ' + valid[1:], None),
+        "at_limit": (" " * (limit - len(valid)) + valid, None),
+        "valid": (valid, None),
+    }
+    files = {}
+    for name, (text, refusal) in cases.items():
+        path = folder / f"{name}.json"
+        path.write_text(text)
+        files[name] = (path, refusal)
+    return files
+
+
+def _run_strings(sanitized, vr: int, values) -> list[tuple[dict[str, int], list[str]]]:
+    """fmu_host strings on ``values``: per value ({call: status}, messages it logged); fails on a
+    crash, a sanitizer report or a leak (the host's exit code: -fno-sanitize-recover=all, ASan halts)."""
+    host, library, guid, uri, _ = sanitized
+    result = run_host(host, "strings", library, guid, uri, vr, *values)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "Sanitizer" not in result.stderr and "runtime error" not in result.stderr, result.stderr[-3000:]
+    cases = [({}, []) for _ in values]
+    current = None
+    for line in result.stdout.splitlines():
+        if line.startswith("log "):
+            cases[current][1].append(line)
+        else:
+            index, call, status, _, _ = line.split(" ")
+            current = int(index)
+            cases[current][0][call] = int(status)
+    return cases
+
+
+@pytest.mark.parametrize("sanitized", CONTROLLERS, indirect=True)  # the sanitized builds above, reused
+def test_hostile_rst_files_are_refused_under_the_sanitizers(sanitized, tmp_path):
+    from orthoglide_control.designs import design
+
+    md = sanitized[4]
+    model = md.coSimulation.modelIdentifier
+    hostile = hostile_rst_files(tmp_path)
+    assert hostile.keys() == HOSTILE_REFUSALS.keys()
+    cases = {name: (path, HOSTILE_REFUSALS[name]) for name, path in hostile.items()}
+    (tmp_path / "edge").mkdir()
+    cases.update(_edge_rst_files(tmp_path / "edge", design("ctc").to_json()))
+    results = _run_strings(sanitized, value_reference(md, "rst_file"), [str(p) for p, _ in cases.values()])
+    for (name, (path, refusal)), (statuses, log) in zip(cases.items(), results):
+        assert statuses["set"] == OK and statuses["enter"] == OK, (name, statuses, log)
+        if refusal is None:
+            assert statuses["exit"] == OK and log == [], (name, log)
+            continue
+        assert statuses["exit"] == ERROR, (name, statuses)
+        (message,) = log
+        prefix = f"log {ERROR} {model} 'host': rst_file = '{path}' is "
+        assert message.startswith(prefix), (name, message[:300])
+        text = message[len(prefix):]
+        assert refusal.fullmatch(text) if isinstance(refusal, re.Pattern) else text == refusal, (name, text)

@@ -15,6 +15,10 @@
  *       INT_MAX (a parameter before initialisation, an input in Step Mode), then the Real outputs
  *       o read, a step of h, o read again; then steps of 0, -h, NaN, Inf and 1e9 s. One line per
  *       call, "<case> <call> <status> <outputs finite> <messages logged>", then the messages.
+ *   fmu_host strings <library> <guid> <resource-uri> <vr> <value> [<value> ...]
+ *       each value, from fmi2Reset, set to the String parameter vr before initialisation, then
+ *       the initialisation entered and left (a controller's rst_file is read there). One line per
+ *       call, "<k> <call> <status> 1 <messages logged>" (k: the value's index), then the messages.
  *
  * Exit code 0 when the library loaded and every call returned (a crash or a sanitizer report is
  * what the tests look for), 2 for a usage error.
@@ -401,10 +405,43 @@ static int hostile(int argc, char **argv)
     return 0;
 }
 
+/* ---- strings: values of a String parameter, each from a reset instance --------------------- */
+
+static int strings(int argc, char **argv)
+{
+    fmi2ValueReference vr;
+    unsigned number;
+    char label[32];
+    int a;
+    fmi2Component c;
+    if (argc < 7 || sscanf(argv[5], "%u", &number) != 1) {
+        return 2;
+    }
+    vr = number;
+    c = F.instantiate("host", fmi2CoSimulation, argv[3], argv[4], &CALLBACKS, fmi2False, fmi2False);
+    if (c == NULL) {
+        print_log();
+        return 1;
+    }
+    for (a = 6; a < argc; a++) {
+        fmi2String value = argv[a];
+        n_logged = 0;
+        snprintf(label, sizeof label, "%d", a - 6);
+        F.reset(c);
+        F.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+        REPORTED(label, "set", F.set_string(c, &vr, 1, &value));
+        REPORTED(label, "enter", F.enter(c));
+        REPORTED(label, "exit", F.exit_init(c));
+        print_log();
+    }
+    F.free_instance(c);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3 || !load(argv[2])) {
-        fprintf(stderr, "usage: fmu_host run|misuse|hostile <library> <guid> <resource-uri> ...\n");
+        fprintf(stderr, "usage: fmu_host run|misuse|hostile|strings <library> <guid> <resource-uri> ...\n");
         return 2;
     }
     if (strcmp(argv[1], "run") == 0) {
@@ -415,6 +452,9 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "hostile") == 0) {
         return hostile(argc, argv);
+    }
+    if (strcmp(argv[1], "strings") == 0) {
+        return strings(argc, argv);
     }
     return 2;
 }

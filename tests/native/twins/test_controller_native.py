@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from native_helpers import assert_same_interface, errors, relative_difference
+from native_helpers import assert_same_interface, errors, hostile_rst_files, relative_difference
 from native_helpers import twins as twin_fmus
 from orchestration import FmuComponent, FmuError
 from orthoglide_control.designs import design
@@ -178,29 +178,9 @@ def test_malformed_user_design_is_refused(twins, tmp_path, text):
     assert f"rst_file = '{path}' is not a valid RST design: " in message
 
 
-def _hostile_files(folder):
-    """rst_file values a hostile user could give: (path, what each flavour's message must contain)."""
-    import os
-
-    valid = design("ctc").to_json()
-    files = {"deep": '{"x": ' + "[" * 100000 + "]" * 100000 + "}", "huge_number": valid.replace('"Te": 0.0025', '"Te": 1e999'),
-             "nan_literal": '{"R": [NaN], "S": [1.0], "T": [1.0], "Te": 0.0025}', "bad_escape": '{"R\\u12": [1.0]}',
-             "unterminated": '{"R": [1.0', "long_key": '{"' + "k" * 100000 + '": 1}', "too_large": " " * (5 << 20) + valid}
-    paths = []
-    for name, text in files.items():
-        path = folder / f"{name}.json"
-        path.write_text(text)
-        paths.append(path)
-    binary = folder / "binary.json"
-    binary.write_bytes(b'{"R": [1.0]\x00\xff\xfe}')
-    fifo = folder / "fifo.json"
-    os.mkfifo(fifo)  # opening it would block: refused as "not a file" before that
-    return [*paths, binary, fifo, folder, "/dev/zero"]
-
-
 def test_hostile_rst_files_are_refused_by_both_flavours(fmu_dir, native_fmu_dir, tmp_path):
     twins = (fmu_dir / "CtcController.fmu", native_fmu_dir / "CtcController.fmu")  # one reader in all three
-    for path in _hostile_files(tmp_path):
+    for path in hostile_rst_files(tmp_path).values():
         python, native = refusal_messages(twins, {"rst_file": str(path)}, step=False)
         for message in (python, native):
             assert f"rst_file = '{path}' is not " in message, message[:300]
