@@ -16,6 +16,8 @@ import math
 from pathlib import Path
 from typing import Any, Callable, ClassVar, Optional
 
+from pythonfmu.enums import Fmi2Status
+
 from orthoglide_model import RobotParameters
 from orthoglide_control.sampling import PREVIEW_STEPS, PREVIEW_STEPS_RANGE, SAMPLE_TIME, SAMPLE_TIME_RANGE
 from orthoglide_model.parameters import NOMINAL_LEG_LENGTH
@@ -84,7 +86,6 @@ class ControllerSlave(DescribedSlave):
         self._fresh = False
         self._committed: Optional[tuple] = None
         self._cache: Optional[tuple] = None  # forces for the current inputs and state, once computed
-        self._law_failure: Optional[str] = None  # why the cached forces are NaN
         super().__init__(**kwargs)
 
     # -- variables -----------------------------------------------------------------------------
@@ -158,8 +159,9 @@ class ControllerSlave(DescribedSlave):
     # -- law -----------------------------------------------------------------------------------
     def current_forces(self) -> tuple:
         """Forces for the current inputs (see the module docstring for the Jacobi case); NaN when
-        the law cannot give them (bad inputs, an overflow): the read is then refused with the
-        reason (:meth:`DescribedSlave.output_failure`), never answered with a NaN or a clamp."""
+        the law cannot give them (bad inputs, an overflow), the reason logged once per inputs as
+        the native twin's model_evaluate does: the read is then refused, never answered with a
+        NaN or a clamp."""
         ctrl = self._ctrl
         if ctrl is None or self.failure is not None:
             return (0.0, 0.0, 0.0)  # the outputs' initial values (as the native twin); no step follows
@@ -168,13 +170,11 @@ class ControllerSlave(DescribedSlave):
         if self._cache is None:
             try:
                 self._cache = self._law(self._inputs())
-                self._law_failure = None
             except ValueError as err:
-                self._cache, self._law_failure = _NAN3, f"output failed: {err}"
+                self._cache = _NAN3
+                self.log(f"{self.__class__.__name__} '{self.instance_name}': output failed: {err}",
+                         Fmi2Status.error)
         return self._cache
-
-    def output_failure(self) -> Optional[str]:
-        return self._law_failure if self._cache is _NAN3 else None
 
     def _law(self, inputs: tuple) -> tuple:
         return self._ctrl.forces(inputs[3:6], inputs[6:9], inputs[0:3])

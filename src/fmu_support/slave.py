@@ -20,6 +20,7 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 from orthoglide_control.sampling import SAMPLE_TIME
 
 from .build_info import check_same_build
+from .errors import ReadRefused
 from .variables import UNITS, Var
 
 __all__ = ["DescribedSlave"]
@@ -94,15 +95,12 @@ class DescribedSlave(Fmi2Slave):
         """Advance one communication step; raise ValueError to reject it (fmi2Discard)."""
         raise NotImplementedError
 
-    def output_failure(self) -> Optional[str]:
-        """Why an output read now is NaN (the model could not compute it), or None."""
-        return None
-
     # -- FMI callbacks -------------------------------------------------------------------------
-    # A callback that raises ends the instance (fmi2Fatal), and pythonfmu 0.7.0's stock loader then
-    # released the Python instance twice (a host crash at random; our patched loader of
-    # fmu_support.loader releases it once). So no callback may raise: a failure is logged as
-    # fmi2Error and reported by the next do_step as fmi2Discard.
+    # pythonfmu's loader answers a callback that raises with fmi2Fatal (the instance is then
+    # corrupted for the standard), and pythonfmu 0.7.0's stock loader released the Python instance
+    # twice (a host crash at random; our patched loader of fmu_support.loader releases it once). So
+    # no callback raises, but a getter refusing a read with ReadRefused, which our loader answers
+    # with fmi2Error: a failure is logged as fmi2Error and reported by the next do_step as fmi2Discard.
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
         # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros;
@@ -164,16 +162,25 @@ class DescribedSlave(Fmi2Slave):
         return True
 
     # Variable access from the host. pythonfmu raises on a value reference of the wrong type or on
-    # setting a variable without setter (an output, a constant); a raise would crash the host (see
-    # above), so the access is refused with a logged error instead.
+    # setting a variable without setter (an output, a constant); a raise would be fmi2Fatal (see
+    # above), so a write is refused with a logged error, a read with ReadRefused (fmi2Error).
+    def _refusal(self, call: str, vrs, err: Exception) -> str:
+        names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
+        return f"{self.__class__.__name__} '{self.instance_name}': {call} of {names} refused: " \
+               f"{err or type(err).__name__}"
+
     def _guarded(self, call: str, function, vrs, *values):
         try:
             return function(vrs, *values)
         except Exception as err:
-            names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
-            self.log(f"{self.__class__.__name__} '{self.instance_name}': {call} of {names} refused: "
-                     f"{err or type(err).__name__}", Fmi2Status.error)
+            self.log(self._refusal(call, vrs, err), Fmi2Status.error)
             return None
+
+    def _read(self, call: str, function, vrs) -> list:
+        try:
+            return function(vrs)
+        except Exception as err:
+            raise ReadRefused(self._refusal(call, vrs, err)) from None
 
     def _fast_set_real(self, vrs, values):
         setters = self._real_setters
@@ -197,16 +204,13 @@ class DescribedSlave(Fmi2Slave):
         self._guarded("fmi2SetString", super().set_string, vrs, values)
 
     # No output leaves with OK unless finite (the native layer's read_real, native/common): a read
-    # that would hand out a NaN or an infinity is refused. pythonfmu's loader has one way to refuse
-    # a read, a raise, which it reports as fmi2Fatal with the exception's text, where the native
-    # twin answers fmi2Error; so the text carries the reason and the refusal, the native twin's two
-    # log lines. Messages logged before a raise reach the host only at the next successful call.
+    # that would hand out a NaN or an infinity is refused with ReadRefused, which our loader answers
+    # with fmi2Error and logs after the messages logged before it (the model's reason, if any), as
+    # the native twin logs them.
     def get_real(self, vrs):
         if self._in_initialization:
             self._refresh_in_initialization()
-        values = self._guarded("fmi2GetReal", self._fast_get_real, vrs)
-        if values is None:
-            raise ValueError(f"{self.__class__.__name__} '{self.instance_name}': fmi2GetReal refused (logged)")
+        values = self._read("fmi2GetReal", self._fast_get_real, vrs)
         if not math.isfinite(sum(values)):  # one test on the hot path; a sum can also overflow
             self._refuse_non_finite_output(vrs, values)
         return values
@@ -216,19 +220,17 @@ class DescribedSlave(Fmi2Slave):
             var = self._output_of.get(vr)
             if var is not None and not math.isfinite(value):
                 unit = f" {var.unit}" if var.unit and var.unit != "1" else ""
-                prefix = f"{self.__class__.__name__} '{self.instance_name}': "
-                reason = self.output_failure()
-                raise ValueError((f"{prefix}{reason}; " if reason else "") +
-                                 f"{prefix}fmi2GetReal: output {var.name} = {value!r}{unit} is not finite: refused")
+                raise ReadRefused(f"{self.__class__.__name__} '{self.instance_name}': fmi2GetReal: output "
+                                  f"{var.name} = {value!r}{unit} is not finite: refused")
 
     def get_integer(self, vrs):
-        return self._guarded("fmi2GetInteger", super().get_integer, vrs) or [0] * len(vrs)
+        return self._read("fmi2GetInteger", super().get_integer, vrs)
 
     def get_boolean(self, vrs):
-        return self._guarded("fmi2GetBoolean", super().get_boolean, vrs) or [False] * len(vrs)
+        return self._read("fmi2GetBoolean", super().get_boolean, vrs)
 
     def get_string(self, vrs):
-        return self._guarded("fmi2GetString", super().get_string, vrs) or [""] * len(vrs)
+        return self._read("fmi2GetString", super().get_string, vrs)
 
     # -- helpers -------------------------------------------------------------------------------
     @property

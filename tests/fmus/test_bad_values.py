@@ -2,9 +2,8 @@
 ones (tests/native/conformance/test_fmi_layer.py): every Real input set to NaN, ±Inf and ±1e308 in
 Step Mode, every Real parameter to NaN, +Inf and 1e308 before initialisation, then the outputs
 read, a step, the outputs read again; then steps of 0, < 0, NaN, Inf and 1e9 s. No call answers OK with a
-non-finite output, and every refused call is logged (pythonfmu reports a refused read as
-fmi2Fatal with the message in the exception's text, logs of an initialisation it cannot refuse
-through the logger)."""
+non-finite output, every refused call is logged (an initialisation pythonfmu cannot refuse
+through the logger), and none answers Fatal: a refused read is Error, as in the native twins."""
 
 from __future__ import annotations
 
@@ -68,5 +67,8 @@ def test_bad_values_never_give_ok_with_a_non_finite_output(fmu_dir, model):
     assert len({r[0] for r in record}) >= len(STEP_SIZES) + len(PARAMETER_VALUES)
     assert [r for r in record if r[2] == 0 and not r[3]] == []  # no OK with a non-finite output
     assert [r for r in record if r[2] != 0 and not r[4]] == []  # every refused call logged
+    assert [r for r in record if r[2] == 4] == []  # a refusal leaves the instance usable: never Fatal
+    if model.endswith("Controller"):  # the forces of a bad input: the read refused with Error
+        assert {r[2] for r in record if r[1] == "get"} == {0, 3}
     steps = {r[0]: r[2] for r in record if r[1] == "step" and r[0].startswith("h=")}
     assert all(status != 0 for status in steps.values()), steps

@@ -169,8 +169,8 @@ def test_wrong_step_size_and_nan_measurements_are_refused(fmu_dir):
         ctrl.instantiate()
         ctrl.initialize(0.0)
         ctrl.set_real(ctrl.value_references(["q_meas_2"]), [math.nan])
-        with pytest.raises(FmuError, match=r"(?s)status 4.*input q_meas_2 = nan m must be finite.*output force_1 "
-                                           r"= nan N is not finite: refused"):  # never OK with a NaN
+        with pytest.raises(FmuError, match=r"(?s)status 3.*input q_meas_2 = nan m must be finite.*output force_1 "
+                                           r"= nan N is not finite: refused"):  # never OK with a NaN; Error
             ctrl.get_real(ctrl.value_references(FORCES))
         with pytest.raises(FmuError, match=r"(?s)input q_meas_2 = nan m must be finite"):
             ctrl.do_step(0.0, TE)

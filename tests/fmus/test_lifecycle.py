@@ -5,6 +5,7 @@ import zipfile
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from orchestration import FmuComponent, FmuError
 
@@ -105,6 +106,35 @@ def test_setting_an_output_is_refused_without_crashing_the_host(fmu_dir):
         comp.set_value("force_2", 1.0)  # illegal for an output: logged, ignored
         assert any("fmi2SetReal of ['force_2'] refused" in m for m in comp.log)
         assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
+
+
+@pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
+def test_a_read_of_the_wrong_type_is_an_error_and_the_instance_goes_on(fmu_dir, native_fmu_dir, flavour):
+    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
+    with FmuComponent("controller", folder / "CtcController.fmu") as comp:
+        comp.instantiate()
+        comp.initialize(0.0)
+        (force,) = comp.value_references(["force_1"])
+        for read in (comp._slave.getInteger, comp._slave.getBoolean, comp._slave.getString):
+            with pytest.raises(FMICallException, match=r"status 3 \(error\)"):  # as the native twin
+                read([force])
+        with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+            comp._slave.getReal([max(comp.model_description.modelVariables, key=lambda v: v.valueReference)
+                                 .valueReference + 1])  # no such variable
+        if flavour == "pythonfmu":
+            assert any("fmi2GetString of ['force_1'] refused: " in m for m in comp.log), comp.log
+        assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
+
+
+def test_an_unexpected_python_exception_stays_fatal(fmu_dir):
+    """Only fmu_support.errors.ReadRefused is answered with Error (patch item 8): bytes that are no
+    FMU state make pythonfmu's own decoding raise, and that is fmi2Fatal, logged with its repr."""
+    with FmuComponent("controller", fmu_dir / "CtcController.fmu") as comp:
+        comp.instantiate()
+        with pytest.raises(FMICallException, match=r"status 4 \(fatal\)"):
+            comp._slave.deSerializeFMUstate(b"not a state")
+        assert any(m.startswith("[FATAL] Fatal py exception encountered: [DeSerializeFMUstate]")
+                   and "JSONDecodeError" in m for m in comp.log), comp.log
 
 
 def test_outputs_in_initialization_mode_follow_the_parameters(fmu_dir):

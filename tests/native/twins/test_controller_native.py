@@ -187,27 +187,40 @@ def test_hostile_rst_files_are_refused_by_both_flavours(fmu_dir, native_fmu_dir,
 
 
 def _refused_read_and_step(fmu, index, value, parameters=None):
-    """Set input `index` to `value` (the others: a sample at rest), then read the forces and step:
-    (status of the read, its log, log of the refused step)."""
+    """Read the forces of a sample at rest, set input `index` to `value`, read twice and step (all
+    refused), then set the sample again, read, step and terminate: (text of the refused read, the
+    lines the reads logged, log of the refused step, forces before, forces after the refusal)."""
     with FmuComponent("controller", fmu) as ctrl:
         ctrl.instantiate()
         ctrl.set_parameters(parameters or {})
         ctrl.initialize(0.0)
+        vin, vout = ctrl.value_references(INPUTS), ctrl.value_references(FORCES)
+        ctrl.set_real(vin, inputs(0))
+        before = ctrl.get_real(vout)
         values = inputs(0)
         values[index] = value
-        ctrl.set_real(ctrl.value_references(INPUTS), values)
+        ctrl.set_real(vin, values)
+        start = len(ctrl.log)
         with pytest.raises(FmuError) as read:
-            ctrl.get_real(ctrl.value_references(FORCES))
+            ctrl.get_real(vout)
+        with pytest.raises(FmuError):
+            ctrl.get_real(vout)
         logged = len(ctrl.log)
         with pytest.raises(FmuError, match="fmi2DoStep failed with status 2"):  # Discard, state kept
             ctrl.do_step(0.0, TE)
-        return str(read.value), ctrl.log[:logged], errors(ctrl.log[logged:])
+        step = errors(ctrl.log[logged:])
+        ctrl.set_real(vin, inputs(0))  # the host corrects the input: the instance goes on
+        after = ctrl.get_real(vout)
+        ctrl.do_step(0.0, TE)
+        ctrl._slave.terminate()  # FMPy raises unless OK
+        ctrl._initialized = False
+        return str(read.value), ctrl.log[start:logged], step, before, after
 
 
 # No force leaves with OK unless finite, and none is saturated out of a bad input: a non-finite
-# input, or one beyond the inputs' sanity bounds, refuses the read (native: fmi2Error; pythonfmu:
-# fmi2Fatal, its loader's only way to refuse a read) and the step (fmi2Discard) with a message
-# naming the input and its value, in both flavours; at the force limit too.
+# input, or one beyond the inputs' sanity bounds, refuses the read (fmi2Error) and the step
+# (fmi2Discard) with the same messages naming the input and its value, in both flavours; at the
+# force limit too. The instance stays usable: the same sample set again gives the same forces.
 @pytest.mark.parametrize("index, value, message", [
     (4, math.nan, "input q_meas_2 = nan m must be finite"),
     (0, math.inf, "input q_ref_preview_1 = inf m must be finite"),
@@ -219,16 +232,19 @@ def _refused_read_and_step(fmu, index, value, parameters=None):
 ])
 @pytest.mark.parametrize("force_limit", [0.0, 400.0])
 def test_a_bad_input_refuses_the_read_and_the_step_in_both_flavours(twins, index, value, message, force_limit):
-    (python_read, python_log, python_step), (native_read, native_log, native_step) = (
-        _refused_read_and_step(fmu, index, value, {"force_limit": force_limit}) for fmu in twins)
+    (python_read, python_log, python_step, python_before, python_after), \
+        (native_read, native_log, native_step, native_before, native_after) = (
+            _refused_read_and_step(fmu, index, value, {"force_limit": force_limit}) for fmu in twins)
     prefix = f"[ERROR] {twins[1].stem} 'controller': "
-    assert "fmi2GetReal failed with status 3 (error)" in native_read
-    assert native_log[-2].startswith(f"{prefix}output failed: ") and message in native_log[-2]
-    assert native_log[-1] == f"{prefix}fmi2GetReal: output force_1 = nan N is not finite: refused"
-    assert "fmi2GetReal failed with status 4 (fatal)" in python_read  # pythonfmu's loader: a raise
-    assert message in python_read and "output force_1 = nan N is not finite: refused" in python_read
+    for read in (python_read, native_read):
+        assert "fmi2GetReal failed with status 3 (error)" in read  # Error, never Fatal
+    assert native_log[0].startswith(f"{prefix}output failed: ") and message in native_log[0]
+    assert native_log[1:] == [f"{prefix}fmi2GetReal: output force_1 = nan N is not finite: refused"] * 2
+    assert python_log == native_log  # the reason once for these inputs, then each refusal
     assert len(native_step) == len(python_step) == 1 and message in native_step[0]
     assert python_step[0].split(": ", 1)[1] == native_step[0].split(": ", 1)[1]  # the same message
+    assert python_after == python_before and native_after == native_before  # the refusal left no trace
+    assert relative_difference(np.array(native_after), np.array(python_after)) <= 1e-12
 
 
 def test_an_overflowing_law_is_refused_never_clamped(twins, tmp_path):
