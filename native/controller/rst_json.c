@@ -51,7 +51,17 @@ static int literal(parser *ps, const char *word)
     return 1;
 }
 
-/* a string; its characters (escapes resolved only for plain ASCII keys) into key when non-NULL */
+/* the character of the one-letter escape e (one of "\\/bfnrt) */
+static char unescaped(char e)
+{
+    static const char letters[] = "bfnrt", characters[] = "\b\f\n\r\t";
+    const char *at = strchr(letters, e);
+    return at != NULL && e != '\0' ? characters[at - letters] : e;
+}
+
+/* a string; its characters into key when non-NULL, escapes resolved as Python's json does (so that
+ * a key means the same in both flavours); a \u escape of no ASCII character other than NUL gives
+ * '?', which makes the key unknown as it is in Python: every known key is plain ASCII */
 static int string(parser *ps, char *key, size_t key_size)
 {
     size_t n = 0;
@@ -65,14 +75,18 @@ static int string(parser *ps, char *key, size_t key_size)
         if (c == '\\') {
             ps->p++;
             if (*ps->p == 'u') {
+                unsigned code = 0;
                 int i;
-                for (i = 1; i <= 4; i++)
-                    if (!strchr("0123456789abcdefABCDEF", ps->p[i]) || ps->p[i] == '\0')
+                for (i = 1; i <= 4; i++) {
+                    const char h = ps->p[i];
+                    if (h == '\0' || !strchr("0123456789abcdefABCDEF", h))
                         return error(ps, "Invalid \\u escape");
+                    code = 16 * code + (unsigned)(h <= '9' ? h - '0' : (h | 0x20) - 'a' + 10);
+                }
                 ps->p += 4;
-                c = '?';
+                c = code > 0 && code < 0x80 ? (char)code : '?';
             } else if (*ps->p && strchr("\"\\/bfnrt", *ps->p)) {
-                c = *ps->p;
+                c = unescaped(*ps->p);
             } else {
                 return error(ps, "Invalid escape");
             }

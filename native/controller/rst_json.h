@@ -4,8 +4,9 @@
  *     "T_lead"       integer >= 0 [samples] (default 0),
  *     "Te"           sample period [s],
  *     "counts"       optional [len R, len S, len T], checked when present,
- * any other key ("controller", "design", ...) is skipped. A tiny strict JSON parser (plus Python's
- * NaN / Infinity literals, which the finiteness check then refuses). Used at initialisation only. */
+ * any other key ("controller", "design", ...) is skipped; a key's escapes mean what they mean to
+ * Python's json ("\u0052" is R). A tiny strict JSON parser (plus Python's NaN / Infinity literals,
+ * which the finiteness check then refuses). Used at initialisation only. */
 #ifndef ORTHOGLIDE_RST_JSON_H
 #define ORTHOGLIDE_RST_JSON_H
 

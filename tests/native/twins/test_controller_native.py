@@ -91,6 +91,22 @@ def test_user_design_from_rst_file(twins, tmp_path):
     assert np.abs(native - builtin).max() > 1.0  # the file's design was used
 
 
+@pytest.mark.parametrize("key, where", [
+    ('"\\u0052"', '"R"'),  # R and Te through \u escapes: the keys R and Te in both flavours
+    ('"T\\u0065"', '"Te"'),
+    ('"coun\\ts"', None),  # an escaped tab, after the true counts: not the key counts, skipped by both
+    ('"R\\u0000"', None),  # not R either
+])
+def test_escaped_keys_mean_in_the_native_reader_what_they_mean_in_python(twins, tmp_path, key, where):
+    text = design("ctc", omega_r=30.0).to_json()
+    text = text.replace(f"{where}:", f"{key}:", 1) if where else f"{text[:-1]}, {key}: [9, 9, 9]}}"
+    path = tmp_path / "escaped.json"
+    path.write_text(text)
+    assert f"{key}:" in path.read_text()
+    python, native = (drive(fmu, 50, {"rst_file": str(path)}) for fmu in twins)
+    assert relative_difference(native, python) <= 1e-12
+
+
 def test_coefficient_limit_is_the_same_in_both_flavours():
     from native_fmus.models import NATIVE_ROOT
     from orthoglide_control.rst import MAX_COEFFICIENTS
