@@ -17,7 +17,8 @@ from .environment import ADVICE, WorkerEnvironmentError, installed_path
 from .interrupts import held
 from .tls import TlsFiles, connection_error, security
 
-__all__ = ["POLL_S", "open_client", "Watchdog", "batch_outcomes", "forget_plugin", "quiet_client_logs", "close_client"]
+__all__ = ["POLL_S", "open_client", "Watchdog", "batch_outcomes", "forget_plugin", "quiet_client_logs", "close_client",
+           "batched_write_failures_reported_by_the_watchdog"]
 
 POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
 _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
@@ -143,6 +144,29 @@ def forget_plugin(client, plugin: str) -> None:
     thread = threading.Thread(target=unregister, name="orthoglide-unregister-plugin", daemon=True)
     thread.start()
     thread.join(_UNREGISTER_S)
+
+
+class _BatchedWriteFailure:
+    """Drops distributed's "Error in batched write" record: a write that fails that way (the
+    scheduler killed mid-send) breaks the client's connection, which the watchdog reports as the
+    lost scheduler with how to resume; the record adds only a traceback of Dask's internals."""
+
+    @staticmethod
+    def filter(record) -> bool:
+        return record.getMessage() != "Error in batched write"
+
+
+@contextlib.contextmanager
+def batched_write_failures_reported_by_the_watchdog():
+    """Within the block, distributed's failed batched writes are left to :class:`Watchdog` to report."""
+    import logging
+
+    logger = logging.getLogger("distributed.batched")
+    logger.addFilter(_BatchedWriteFailure)
+    try:
+        yield
+    finally:
+        logger.removeFilter(_BatchedWriteFailure)
 
 
 def quiet_client_logs() -> None:

@@ -32,7 +32,8 @@ from .store import encode_outcome, finished_keys, prepare_out, task_key
 from .summary import write_tables
 from .tls import TlsFiles, resolve_tls
 from .worker import FmuBundle, run_tasks
-from .client import POLL_S, Watchdog, batch_outcomes, close_client, forget_plugin, open_client, quiet_client_logs
+from .client import (POLL_S, Watchdog, batch_outcomes, batched_write_failures_reported_by_the_watchdog, close_client,
+                     forget_plugin, open_client, quiet_client_logs)
 from .interrupts import held
 
 __all__ = ["MonteCarloOutcome", "run_montecarlo"]
@@ -270,7 +271,8 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                 n_workers = check_workers(client, describe_environment(), cluster_timeout)
                 shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
                 start = time.perf_counter()
-                runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
+                with batched_write_failures_reported_by_the_watchdog():
+                    runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
                 wall = time.perf_counter() - start
             except SchedulerLost:
                 quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
