@@ -30,6 +30,7 @@ from .component import FmuError
 __all__ = ["c_loop_library", "CLoop", "MAX_VALUES"]
 
 SOURCE = Path(__file__).parent / "c" / "plan_loop.c"
+FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-shared", "-fPIC")  # the C loop's compile
 MAX_VALUES = 256  # values of one operation (MAX_VALUES in plan_loop.c)
 _KINDS = {"read": 0, "write": 1}
 _STEP_FAILED, _TERMINATED = 2, 3  # plan_result.failed_kind of a failed do-step, of an FMI 3 terminate request
@@ -53,7 +54,7 @@ def _cache_dir() -> Path:
 @functools.lru_cache(maxsize=1)
 def c_loop_library() -> tuple[CDLL | None, str]:
     """(the compiled plan loop, '') or (None, why not); compiled once per source version."""
-    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
+    digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(FLAGS).encode()).hexdigest()[:16]
     target = _cache_dir() / f"plan_loop-{digest}.so"
     if not target.is_file():
         cc = next((c for c in (os.environ.get("CC"), "cc", "gcc") if c and shutil.which(c)), None)
@@ -63,8 +64,8 @@ def c_loop_library() -> tuple[CDLL | None, str]:
             target.parent.mkdir(parents=True, exist_ok=True)
             with tempfile.TemporaryDirectory(dir=target.parent) as tmp:  # then renamed: workers race
                 partial = Path(tmp) / target.name
-                done = subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC",
-                                       "-o", str(partial), str(SOURCE)], capture_output=True, text=True, timeout=120)
+                done = subprocess.run([cc, *FLAGS, "-o", str(partial), str(SOURCE)], capture_output=True, text=True,
+                                      timeout=120)
                 if done.returncode != 0:
                     return None, f"{cc} could not build {SOURCE.name}: {done.stderr.strip()[-300:]}"
                 os.replace(partial, target)

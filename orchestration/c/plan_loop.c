@@ -14,6 +14,10 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+/* Any FMI function, as the caller's ctypes hands it over; cast back to its own signature below
+ * (ISO C allows a cast between function pointer types, not between void * and one). */
+typedef void (*fmi_function)(void);
+
 /* FMI 2.0: fmi2GetReal, fmi2SetReal, fmi2DoStep (fmi2Boolean is an int) */
 typedef int (*get_real_fn)(void *instance, const unsigned int vr[], size_t nvr, double value[]);
 typedef int (*set_real_fn)(void *instance, const unsigned int vr[], size_t nvr, const double value[]);
@@ -35,7 +39,7 @@ typedef int (*do_step3_fn)(void *instance, double t, double h, bool no_set_fmu_s
 typedef struct {
     int kind;                 /* OP_READ: get the values into cache slots; OP_WRITE: set them from there */
     int fmi_major;            /* 2 or 3: which signature `function` has */
-    void *function;           /* the instance's fmi2GetReal / fmi2SetReal or fmi3GetFloat64 / fmi3SetFloat64 */
+    fmi_function function;    /* the instance's fmi2GetReal / fmi2SetReal or fmi3GetFloat64 / fmi3SetFloat64 */
     void *instance;           /* fmi2Component */
     int count;                /* number of value references */
     const unsigned int *vrs;  /* count value references */
@@ -71,7 +75,7 @@ static int run_op(const plan_op *op, double *cache)
 }
 
 /* one do-step; FAILED_TERMINATE in *failed_kind if an FMI 3.0 instance asks to terminate */
-static int do_step(int fmi_major, void *function, void *instance, double t, double h, int *failed_kind)
+static int do_step(int fmi_major, fmi_function function, void *instance, double t, double h, int *failed_kind)
 {
     bool event_needed = false, terminate = false, early_return = false;
     double last_time = t;
@@ -104,7 +108,7 @@ static int run_plan(const plan_op *ops, int n_ops, double *cache, int *failed)
  * (1 + width) doubles (time, then the cache); instance i is FMI step_versions[i]. Returns 0, the
  * failing status, or -1 when an FMI 3.0 instance asked to terminate. */
 int plan_run(const plan_op *first, int n_first, const plan_op *plan, int n_plan, const int *step_versions,
-             void *const *step_functions, void *const *instances, int n_instances, double *cache, int width,
+             const fmi_function *step_functions, void *const *instances, int n_instances, double *cache, int width,
              double *rows, double t0, double h, int k_from, int k_to, int steps, plan_result *result)
 {
     int k, i, j, status, failed = 0, failed_kind = FAILED_STEP;

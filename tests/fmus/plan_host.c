@@ -27,7 +27,6 @@
  * own (a barrier), then free them; prints "instance <name> ok" or "... NULL" for each.
  */
 #define _POSIX_C_SOURCE 200809L /* pthread barriers */
-#include <dlfcn.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -35,6 +34,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "../native/hosts/host_util.h"
 #include "plan_loop.c"
 
 #define MAX_FMUS 8
@@ -81,16 +81,13 @@ static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL
 
 static int load(Fmu *f)
 {
-    void *lib = dlopen(f->library, RTLD_NOW | RTLD_LOCAL);
+    HostLibrary lib = host_load(f->library);
     if (lib == NULL) {
-        fprintf(stderr, "cannot load %s: %s\n", f->library, dlerror());
         return 0;
     }
-#define LOAD(field, name)                                          \
-    *(void **)(&f->field) = dlsym(lib, name);                      \
-    if (f->field == NULL) {                                        \
-        fprintf(stderr, "%s does not export %s\n", f->library, name); \
-        return 0;                                                  \
+#define LOAD(field, name)                                \
+    if (!HOST_BIND(lib, f->library, f->field, name)) { \
+        return 0;                                        \
     }
     LOAD(instantiate, "fmi2Instantiate")
     LOAD(free_instance, "fmi2FreeInstance")
@@ -169,7 +166,7 @@ static int read_ops(FILE *in, const char *keyword, int which, plan_op ops[], int
                 return -1;
         ops[k].kind = strcmp(kind, "read") == 0 ? OP_READ : OP_WRITE;
         ops[k].fmi_major = 2;
-        ops[k].function = ops[k].kind == OP_READ ? *(void **)&fmus[i].get_real : *(void **)&fmus[i].set_real;
+        ops[k].function = ops[k].kind == OP_READ ? (fmi_function)fmus[i].get_real : (fmi_function)fmus[i].set_real;
         ops[k].instance = fmus[i].instance;
         ops[k].count = count;
         ops[k].vrs = vrs[which][k];
@@ -183,7 +180,8 @@ static int run(FILE *in)
     static plan_op first[MAX_OPS], plan[MAX_OPS];
     double t0, stop, h, cache[MAX_WIDTH], *rows;
     int i, k, j, steps, width, n_first, n_plan, n_params, versions[MAX_FMUS], status;
-    void *step_functions[MAX_FMUS], *instances[MAX_FMUS];
+    fmi_function step_functions[MAX_FMUS];
+    void *instances[MAX_FMUS];
     plan_result result;
     if (!read_fmus(in))
         return 2;
@@ -206,7 +204,7 @@ static int run(FILE *in)
             f->enter(f->instance) > fmi2Warning || f->exit_init(f->instance) > fmi2Warning || errors_logged)
             return 1;
         versions[i] = 2;
-        step_functions[i] = *(void **)&f->do_step;
+        step_functions[i] = (fmi_function)f->do_step;
         instances[i] = f->instance;
     }
     n_first = read_ops(in, "first", 0, first, width);

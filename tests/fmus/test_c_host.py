@@ -35,9 +35,9 @@ def plan_host(tmp_path_factory) -> Path:
     from native_fmus.compiler import find_c_compiler
 
     out = tmp_path_factory.mktemp("plan_host") / "plan_host"
-    subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror",
-                    f"-I{Path(fmpy.__file__).parent / 'c-code'}", f"-I{ROOT / 'orchestration' / 'c'}", "-o", str(out),
-                    str(HOST_SOURCE), "-ldl", "-pthread"], check=True, capture_output=True, text=True)
+    subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+                    "-isystem", str(Path(fmpy.__file__).parent / "c-code"), f"-I{ROOT / 'orchestration' / 'c'}",
+                    "-o", str(out), str(HOST_SOURCE), "-ldl", "-pthread"], check=True, capture_output=True, text=True)
     return out
 
 

@@ -120,15 +120,18 @@ def fmi_headers() -> Path:
 
 def compile_host(source: Path, out: Path, flags=()) -> Path:
     """Compile the C host ``source`` (HOSTS / "fmu_host.c", HOSTS / "fmi3_host.c") for this machine."""
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *flags, f"-I{fmi_headers()}",
-                    "-o", str(out), str(source), "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    # FMPy's copy of the FMI headers as system headers: clang's -Wpedantic flags their () prototypes
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", *flags,
+                    "-isystem", str(fmi_headers()), "-o", str(out), str(source), "-ldl", "-lm"],
+                   check=True, capture_output=True, text=True)
     return out
 
 
 def compile_win64_host(source: Path, exe: Path) -> Path:
     """Cross-compile the C host ``source`` into the win64 console program ``exe`` with mingw-w64."""
-    subprocess.run([MINGW, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_headers()}", "-o", str(exe),
-                    str(source)], check=True, capture_output=True, text=True)
+    subprocess.run([MINGW, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+                    "-isystem", str(fmi_headers()), "-o", str(exe), str(source)], check=True, capture_output=True,
+                   text=True)
     return exe
 
 

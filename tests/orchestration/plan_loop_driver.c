@@ -81,19 +81,19 @@ static int run(int fail_at, int accumulator_fmi, plan_result *result, double row
     static const unsigned int out_vr[] = {0}, in_vr[] = {1};
     static const int counter_slot[] = {0}, accumulator_slot[] = {1};
     plan_op plan[3];
-    void *steps[2] = {(void *)counter_step, (void *)accumulator_step};
+    fmi_function steps[2] = {(fmi_function)counter_step, (fmi_function)accumulator_step};
     const int versions[2] = {2, accumulator_fmi};
-    void *get = accumulator_fmi == 3 ? (void *)toy_get3 : (void *)toy_get;
-    void *set = accumulator_fmi == 3 ? (void *)toy_set3 : (void *)toy_set;
+    fmi_function get = accumulator_fmi == 3 ? (fmi_function)toy_get3 : (fmi_function)toy_get;
+    fmi_function set = accumulator_fmi == 3 ? (fmi_function)toy_set3 : (fmi_function)toy_set;
     void *instances[2];
     double cache[WIDTH] = {0.0, 0.0};
     int status;
     accumulator.fail_at = fail_at;
     if (accumulator_fmi == 3)
-        steps[1] = (void *)accumulator_step3;
+        steps[1] = (fmi_function)accumulator_step3;
     instances[0] = &counter;
     instances[1] = &accumulator;
-    plan[0] = (plan_op){OP_READ, 2, (void *)toy_get, &counter, 1, out_vr, counter_slot};
+    plan[0] = (plan_op){OP_READ, 2, (fmi_function)toy_get, &counter, 1, out_vr, counter_slot};
     plan[1] = (plan_op){OP_WRITE, accumulator_fmi, set, &accumulator, 1, in_vr, counter_slot};
     plan[2] = (plan_op){OP_READ, accumulator_fmi, get, &accumulator, 1, out_vr, accumulator_slot};
     /* two chunks, as the master calls it */

@@ -77,7 +77,7 @@ def test_the_c_loop_is_clean_under_the_sanitizers(tmp_path):
     cc = shutil.which("cc") or shutil.which("gcc")
     assert cc, "no C compiler (scripts/install-system-deps.sh installs gcc)"
     driver, program = Path(__file__).with_name("plan_loop_driver.c"), tmp_path / "plan_loop_driver"
-    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-fsanitize=address,undefined",
+    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-fsanitize=address,undefined",
                     "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g", f"-I{SOURCE.parent}", "-o",
                     str(program), str(driver)], check=True, capture_output=True, text=True)
     done = subprocess.run([str(program)], capture_output=True, text=True, timeout=60)

@@ -26,7 +26,7 @@ def sanitized(native_fmi3_fmu_dir, tmp_path_factory):
     folder = unzip(native_fmi3_fmu_dir / "OrthoglidePlant.fmu", tmp_path_factory.mktemp("asan3") / "fmu")
     sources = folder / "sources"
     library = folder / "OrthoglidePlant_asan.so"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-fPIC", "-shared",
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-fPIC", "-shared",
                     *SANITIZE, "-I.", "-o", str(library), *sorted(p.name for p in sources.glob("*.c")), "-lm"],
                    cwd=sources, check=True, capture_output=True, text=True)
     host = compile_host(HOST, folder / "fmi3_host_asan", SANITIZE)

@@ -32,7 +32,7 @@ def sanitized(request, native_fmu_dir, tmp_path_factory):
     folder = unzip(native_fmu_dir / f"{model}.fmu", tmp_path_factory.mktemp(f"asan_{model}") / "fmu")
     sources = folder / "sources"
     library = folder / f"{model}_asan.so"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-fPIC", "-shared",
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-O1", "-fPIC", "-shared",
                     *SANITIZE, "-I.", "-o", str(library), *sorted(p.name for p in sources.glob("*.c")), "-lm"],
                    cwd=sources, check=True, capture_output=True, text=True)
     host = tmp_path_factory.getbasetemp() / "fmu_host_asan"  # one sanitized host for every model

@@ -27,8 +27,8 @@ MODELS = [m.model_identifier for m in NATIVE_MODELS]
 @pytest.fixture(scope="module")
 def tsan_host(tmp_path_factory):
     host = tmp_path_factory.mktemp("tsan_host") / "thread_host"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", *TSAN, "-pthread",
-                    f"-I{fmi_headers()}", "-o", str(host), str(HOST), "-ldl"], check=True, capture_output=True,
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", *TSAN, "-pthread",
+                    "-isystem", str(fmi_headers()), "-o", str(host), str(HOST), "-ldl"], check=True, capture_output=True,
                    text=True)
     return host
 
@@ -39,7 +39,7 @@ def _tsan_library(fmu: Path, folder: Path) -> tuple[Path, object]:
     sources = folder / "sources"
     model = fmu.stem
     library = folder / f"{model}_tsan.so"
-    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared", *TSAN,
+    subprocess.run([find_c_compiler(), "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-fPIC", "-shared", *TSAN,
                     "-I.", "-o", str(library), *sorted(p.name for p in sources.glob("*.c")), "-lm"],
                    cwd=sources, check=True, capture_output=True, text=True)
     return library, read_model_description(str(folder))

@@ -21,20 +21,7 @@
 #include <string.h>
 
 #include "fmi3FunctionTypes.h"
-
-#ifdef _WIN32
-#include <windows.h>
-typedef HMODULE Library;
-static Library open_library(const char *path) { return LoadLibraryA(path); }
-static void *symbol(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
-#else
-#include <dlfcn.h>
-typedef void *Library;
-static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *symbol(Library lib, const char *name) { return dlsym(lib, name); }
-#endif
-
-#define MAX_VARIABLES 64
+#include "host_util.h"
 
 static struct {
     fmi3InstantiateCoSimulationTYPE *instantiate;
@@ -72,16 +59,13 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
 
 static int load(const char *path)
 {
-    Library lib = open_library(path);
+    HostLibrary lib = host_load(path);
     if (lib == NULL) {
-        fprintf(stderr, "cannot load %s\n", path);
         return 0;
     }
-#define LOAD(field, name)                                       \
-    *(void **)(&F.field) = symbol(lib, name);                   \
-    if (F.field == NULL) {                                      \
-        fprintf(stderr, "%s does not export %s\n", path, name); \
-        return 0;                                               \
+#define LOAD(field, name)                       \
+    if (!HOST_BIND(lib, path, F.field, name)) { \
+        return 0;                               \
     }
     LOAD(instantiate, "fmi3InstantiateCoSimulation")
     LOAD(instantiate_me, "fmi3InstantiateModelExchange")
@@ -131,39 +115,23 @@ static fmi3Status step(fmi3Instance c, double t, double h)
 
 static int run(int argc, char **argv)
 {
-    fmi3ValueReference pv[MAX_VARIABLES], iv[MAX_VARIABLES], ov[MAX_VARIABLES];
-    double pval[MAX_VARIABLES], ival[MAX_VARIABLES], out[MAX_VARIABLES];
-    size_t np = 0, ni = 0, no = 0, j;
-    int steps, k, a;
+    HostVariables v;
+    double out[HOST_MAX_VARIABLES];
+    size_t j;
+    int steps, k;
     double h;
     fmi3Instance c;
-    if (argc < 7) {
+    if (argc < 7 || !host_read_variables(7, argc, argv, "pio", &v)) {
         return 2;
     }
     steps = atoi(argv[5]);
     h = atof(argv[6]);
-    for (a = 7; a < argc && np < MAX_VARIABLES && ni < MAX_VARIABLES && no < MAX_VARIABLES; a++) {
-        unsigned vr;
-        double value;
-        if (sscanf(argv[a], "p:%u=%lf", &vr, &value) == 2) {
-            pv[np] = vr;
-            pval[np++] = value;
-        } else if (sscanf(argv[a], "i:%u=%lf", &vr, &value) == 2) {
-            iv[ni] = vr;
-            ival[ni++] = value;
-        } else if (sscanf(argv[a], "o:%u", &vr) == 1) {
-            ov[no++] = vr;
-        } else {
-            fprintf(stderr, "bad argument %s\n", argv[a]);
-            return 2;
-        }
-    }
     c = instantiate("host", argv[3], argv[4]);
     if (c == NULL) {
         print_log();
         return 1;
     }
-    if (F.set_float64(c, pv, np, pval, np) != fmi3OK || F.enter(c, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK ||
+    if (F.set_float64(c, v.parameter, v.parameters, v.parameter_value, v.parameters) != fmi3OK || F.enter(c, fmi3False, 0.0, 0.0, fmi3False, 0.0) != fmi3OK ||
         F.exit_init(c) != fmi3OK) {
         print_log();
         F.free_instance(c);
@@ -171,19 +139,20 @@ static int run(int argc, char **argv)
     }
     for (k = 0; k <= steps; k++) {
         if (k > 0) {
-            if (F.set_float64(c, iv, ni, ival, ni) != fmi3OK || step(c, (k - 1) * h, h) != fmi3OK) {
+            if (F.set_float64(c, v.input, v.inputs, v.input_value, v.inputs) != fmi3OK ||
+                step(c, (k - 1) * h, h) != fmi3OK) {
                 print_log();
                 F.free_instance(c);
                 return 1;
             }
         }
-        if (F.get_float64(c, ov, no, out, no) != fmi3OK) {
+        if (F.get_float64(c, v.output, v.outputs, out, v.outputs) != fmi3OK) {
             print_log();
             F.free_instance(c);
             return 1;
         }
-        for (j = 0; j < no; j++) {
-            printf(j + 1 < no ? "%.17g " : "%.17g\n", out[j]);
+        for (j = 0; j < v.outputs; j++) {
+            printf(j + 1 < v.outputs ? "%.17g " : "%.17g\n", out[j]);
         }
     }
     F.terminate(c);

@@ -17,13 +17,13 @@
  * every component steps by h. Exit code 0 when all went through, 1 when an FMI call failed (its
  * messages on stderr), 2 for a usage error.
  */
-#include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3FunctionTypes.h"
+#include "host_util.h"
 
 #define MAX_COMPONENTS 4
 #define MAX_ITEMS 64
@@ -58,24 +58,12 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
     fprintf(stderr, "log %d %s %s\n", (int)status, category, message);
 }
 
-/* dlsym's void * into a function pointer through memcpy: ISO C has no cast between them */
-static int bind(void *library, const char *name, void *function, size_t size)
-{
-    void *address = dlsym(library, name);
-    if (address == NULL) {
-        fprintf(stderr, "%s missing\n", name);
-        return 0;
-    }
-    memcpy(function, &address, size);
-    return 1;
-}
-
-#define BIND(lib, c, field, name) bind(lib, name, &(c)->field, sizeof (c)->field)
+#define BIND(lib, c, field, name) HOST_BIND(lib, library, (c)->field, name)
 
 static int add_component(const char *spec)
 {
     char text[4096], *library, *token, *resources;
-    void *lib;
+    HostLibrary lib;
     Component *c = &components[n_components];
     if (n_components == MAX_COMPONENTS || strlen(spec) >= sizeof text) {
         return 0;
@@ -84,8 +72,11 @@ static int add_component(const char *spec)
     library = strtok(text, ":");
     token = strtok(NULL, ":");
     resources = strtok(NULL, "");
-    if (library == NULL || token == NULL || resources == NULL || (lib = dlopen(library, RTLD_NOW | RTLD_LOCAL)) == NULL) {
-        fprintf(stderr, "cannot load %s: %s\n", spec, dlerror());
+    if (library == NULL || token == NULL || resources == NULL) {
+        fprintf(stderr, "bad component %s\n", spec);
+        return 0;
+    }
+    if ((lib = host_load(library)) == NULL) {
         return 0;
     }
     if (!(BIND(lib, c, instantiate, "fmi3InstantiateCoSimulation") && BIND(lib, c, free_instance, "fmi3FreeInstance")

@@ -31,20 +31,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-
-#ifdef _WIN32
-#include <windows.h>
-typedef HMODULE Library;
-static Library open_library(const char *path) { return LoadLibraryA(path); }
-static void *symbol(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
-#else
-#include <dlfcn.h>
-typedef void *Library;
-static Library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *symbol(Library lib, const char *name) { return dlsym(lib, name); }
-#endif
-
-#define MAX_VARIABLES 64
+#include "host_util.h"
 
 static struct {
     fmi2InstantiateTYPE *instantiate;
@@ -91,16 +78,13 @@ static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL
 
 static int load(const char *path)
 {
-    Library lib = open_library(path);
+    HostLibrary lib = host_load(path);
     if (lib == NULL) {
-        fprintf(stderr, "cannot load %s\n", path);
         return 0;
     }
-#define LOAD(field, name)                                  \
-    *(void **)(&F.field) = symbol(lib, name);              \
-    if (F.field == NULL) {                                 \
-        fprintf(stderr, "%s does not export %s\n", path, name); \
-        return 0;                                          \
+#define LOAD(field, name)                       \
+    if (!HOST_BIND(lib, path, F.field, name)) { \
+        return 0;                               \
     }
     LOAD(instantiate, "fmi2Instantiate")
     LOAD(free_instance, "fmi2FreeInstance")
@@ -136,39 +120,23 @@ static void print_log(void)
 
 static int run(int argc, char **argv)
 {
-    fmi2ValueReference pv[MAX_VARIABLES], iv[MAX_VARIABLES], ov[MAX_VARIABLES];
-    double pval[MAX_VARIABLES], ival[MAX_VARIABLES], out[MAX_VARIABLES];
-    size_t np = 0, ni = 0, no = 0, j;
-    int steps, k, a;
+    HostVariables v;
+    double out[HOST_MAX_VARIABLES];
+    size_t j;
+    int steps, k;
     double h;
     fmi2Component c;
-    if (argc < 7) {
+    if (argc < 7 || !host_read_variables(7, argc, argv, "pio", &v)) {
         return 2;
     }
     steps = atoi(argv[5]);
     h = atof(argv[6]);
-    for (a = 7; a < argc && np < MAX_VARIABLES && ni < MAX_VARIABLES && no < MAX_VARIABLES; a++) {
-        unsigned vr;
-        double value;
-        if (sscanf(argv[a], "p:%u=%lf", &vr, &value) == 2) {
-            pv[np] = vr;
-            pval[np++] = value;
-        } else if (sscanf(argv[a], "i:%u=%lf", &vr, &value) == 2) {
-            iv[ni] = vr;
-            ival[ni++] = value;
-        } else if (sscanf(argv[a], "o:%u", &vr) == 1) {
-            ov[no++] = vr;
-        } else {
-            fprintf(stderr, "bad argument %s\n", argv[a]);
-            return 2;
-        }
-    }
     c = F.instantiate("host", fmi2CoSimulation, argv[3], argv[4], &CALLBACKS, fmi2False, fmi2False);
     if (c == NULL) {
         print_log();
         return 1;
     }
-    if (F.set_real(c, pv, np, pval) != fmi2OK || F.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK ||
+    if (F.set_real(c, v.parameter, v.parameters, v.parameter_value) != fmi2OK || F.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK ||
         F.enter(c) != fmi2OK || F.exit_init(c) != fmi2OK) {
         print_log();
         F.free_instance(c);
@@ -176,19 +144,20 @@ static int run(int argc, char **argv)
     }
     for (k = 0; k <= steps; k++) {
         if (k > 0) {
-            if (F.set_real(c, iv, ni, ival) != fmi2OK || F.do_step(c, (k - 1) * h, h, fmi2True) != fmi2OK) {
+            if (F.set_real(c, v.input, v.inputs, v.input_value) != fmi2OK ||
+                F.do_step(c, (k - 1) * h, h, fmi2True) != fmi2OK) {
                 print_log();
                 F.free_instance(c);
                 return 1;
             }
         }
-        if (F.get_real(c, ov, no, out) != fmi2OK) {
+        if (F.get_real(c, v.output, v.outputs, out) != fmi2OK) {
             print_log();
             F.free_instance(c);
             return 1;
         }
-        for (j = 0; j < no; j++) {
-            printf(j + 1 < no ? "%.17g " : "%.17g\n", out[j]);
+        for (j = 0; j < v.outputs; j++) {
+            printf(j + 1 < v.outputs ? "%.17g " : "%.17g\n", out[j]);
         }
     }
     F.terminate(c);
@@ -311,7 +280,7 @@ static const int HOSTILE_INTEGERS[] = {INT_MIN, -1, INT_MAX};
 /* the Real outputs in `ov`, read: one line "<case> <call> <status> <finite> <messages logged>" */
 static void read_outputs(const char *label, fmi2Component c, const fmi2ValueReference *ov, size_t no)
 {
-    double out[MAX_VARIABLES];
+    double out[HOST_MAX_VARIABLES];
     int before = n_logged, finite = 1;
     size_t j;
     fmi2Status status = F.get_real(c, ov, no, out);
@@ -355,8 +324,8 @@ static void hostile_case(fmi2Component c, const char *label, char kind, fmi2Valu
 
 static int hostile(int argc, char **argv)
 {
-    fmi2ValueReference vars[MAX_VARIABLES], ov[MAX_VARIABLES];
-    char kinds[MAX_VARIABLES], label[64];
+    fmi2ValueReference vars[HOST_MAX_VARIABLES], ov[HOST_MAX_VARIABLES];
+    char kinds[HOST_MAX_VARIABLES], label[64];
     const double steps[] = {0.0, -2.5e-3, NAN, INFINITY, 1e9};
     size_t nv = 0, no = 0, i, j;
     double h;
@@ -366,7 +335,7 @@ static int hostile(int argc, char **argv)
         return 2;
     }
     h = atof(argv[5]);
-    for (a = 6; a < argc && nv < MAX_VARIABLES && no < MAX_VARIABLES; a++) {
+    for (a = 6; a < argc && nv < HOST_MAX_VARIABLES && no < HOST_MAX_VARIABLES; a++) {
         unsigned vr;
         char kind;
         if (sscanf(argv[a], "%c:%u", &kind, &vr) != 2 || strchr("ipno", kind) == NULL) {

@@ -14,7 +14,6 @@
  * 2 for a usage error.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <dlfcn.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -22,8 +21,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-
-#define MAX_VARIABLES 64
+#include "host_util.h"
 
 static struct {
     fmi2InstantiateTYPE *instantiate;
@@ -41,15 +39,13 @@ static struct {
 static const char *guid, *resources;
 static int steps;
 static double h;
-static fmi2ValueReference iv[MAX_VARIABLES], ov[MAX_VARIABLES];
-static double ival[MAX_VARIABLES];
-static size_t ni, no;
+static HostVariables vars; /* the inputs i and outputs o */
 static pthread_barrier_t start_together;
 
 typedef struct {
     const char *name;
     int status;
-    double out[MAX_VARIABLES];
+    double out[HOST_MAX_VARIABLES];
     char text[4096];
 } Run;
 
@@ -80,9 +76,9 @@ static void *run(void *arg)
     if (r->status == fmi2OK) r->status = F.enter(c);
     if (r->status == fmi2OK) r->status = F.exit_init(c);
     for (k = 0; k < steps && r->status == fmi2OK; k++) {
-        r->status = F.set_real(c, iv, ni, ival);
+        r->status = F.set_real(c, vars.input, vars.inputs, vars.input_value);
         if (r->status == fmi2OK) r->status = F.do_step(c, k * h, h, fmi2True);
-        if (r->status == fmi2OK) r->status = F.get_real(c, ov, no, r->out);
+        if (r->status == fmi2OK) r->status = F.get_real(c, vars.output, vars.outputs, r->out);
     }
     if (r->status == fmi2OK) r->status = F.terminate(c);
     F.free_instance(c);
@@ -91,16 +87,13 @@ static void *run(void *arg)
 
 static int load(const char *path)
 {
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    HostLibrary lib = host_load(path);
     if (lib == NULL) {
-        fprintf(stderr, "cannot load %s: %s\n", path, dlerror());
         return 0;
     }
-#define LOAD(field, name)                                       \
-    *(void **)(&F.field) = dlsym(lib, name);                    \
-    if (F.field == NULL) {                                      \
-        fprintf(stderr, "%s does not export %s\n", path, name); \
-        return 0;                                               \
+#define LOAD(field, name)                       \
+    if (!HOST_BIND(lib, path, F.field, name)) { \
+        return 0;                               \
     }
     LOAD(instantiate, "fmi2Instantiate")
     LOAD(free_instance, "fmi2FreeInstance")
@@ -119,7 +112,7 @@ static void describe(Run *r)
 {
     size_t j, used = 0;
     used += (size_t)snprintf(r->text, sizeof r->text, "%s %d", r->name, r->status);
-    for (j = 0; j < no && used < sizeof r->text; j++) {
+    for (j = 0; j < vars.outputs && used < sizeof r->text; j++) {
         used += (size_t)snprintf(r->text + used, sizeof r->text - used, " %.17g", r->out[j]);
     }
 }
@@ -128,8 +121,8 @@ int main(int argc, char **argv)
 {
     Run runs[2] = {{"first", 0, {0}, ""}, {"second", 0, {0}, ""}};
     pthread_t threads[2];
-    int a, i;
-    if (argc < 6 || !load(argv[1])) {
+    int i;
+    if (argc < 6 || !load(argv[1]) || !host_read_variables(6, argc, argv, "io", &vars)) {
         fprintf(stderr, "usage: thread_host <library> <guid> <resource-uri> <steps> <h> [i:vr=value ...] [o:vr ...]\n");
         return 2;
     }
@@ -137,19 +130,6 @@ int main(int argc, char **argv)
     resources = argv[3];
     steps = atoi(argv[4]);
     h = atof(argv[5]);
-    for (a = 6; a < argc && ni < MAX_VARIABLES && no < MAX_VARIABLES; a++) {
-        unsigned vr;
-        double value;
-        if (sscanf(argv[a], "i:%u=%lf", &vr, &value) == 2) {
-            iv[ni] = vr;
-            ival[ni++] = value;
-        } else if (sscanf(argv[a], "o:%u", &vr) == 1) {
-            ov[no++] = vr;
-        } else {
-            fprintf(stderr, "bad argument %s\n", argv[a]);
-            return 2;
-        }
-    }
     pthread_barrier_init(&start_together, NULL, 2);
     for (i = 0; i < 2; i++) {
         pthread_create(&threads[i], NULL, run, &runs[i]);

@@ -110,7 +110,7 @@ def c_host() -> Path:
 
     library = _libcosimc()
     # -rdynamic: the host's get_nprocs() is the one libstdc++ finds (c/libcosim_host.c)
-    flags = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-rdynamic"]
+    flags = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-rdynamic"]
     digest = hashlib.sha256(_C_HOST_SOURCE.read_bytes() + str(library).encode() + " ".join(flags).encode())
     target = _cache_dir() / f"libcosim_host-{digest.hexdigest()[:16]}"
     if target.is_file() and os.access(target, os.X_OK):
