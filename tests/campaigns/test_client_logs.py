@@ -1,26 +1,33 @@
-"""What the campaign's client lets Dask log: a failed batched write (the scheduler killed mid-send)
-is left to the watchdog, which reports the lost scheduler and how to resume; every other record of
-distributed's batched stream still passes."""
+"""What the campaign's client lets Dask log: two records of its internals are dropped while the
+client runs (a failed batched write, which the watchdog reports as the lost scheduler; a
+never-retrieved AllExit of distributed's gather); every other record passes, and the filter ends
+with the client."""
 
 from __future__ import annotations
 
 import logging
 
-from orthoglide.campaigns.montecarlo.client import batched_write_failures_reported_by_the_watchdog
+from distributed.client import AllExit
+
+from orthoglide.campaigns.montecarlo.client import dask_internals_quiet
 
 
-def _logged(caplog, message: str) -> list[str]:
+def _logged(caplog, logger: str, message: str, error: Exception) -> list[str]:
     caplog.clear()
     try:
-        raise OSError("stream closed")
-    except OSError:
-        logging.getLogger("distributed.batched").exception(message)
+        raise error
+    except Exception:
+        logging.getLogger(logger).exception(message)
     return [r.getMessage() for r in caplog.records]
 
 
-def test_a_failed_batched_write_is_dropped_only_inside_the_campaign(caplog):
-    caplog.set_level(logging.INFO, logger="distributed.batched")
-    with batched_write_failures_reported_by_the_watchdog():
-        assert _logged(caplog, "Error in batched write") == []
-        assert _logged(caplog, "Batched Comm Closed") == ["Batched Comm Closed"]
-    assert _logged(caplog, "Error in batched write") == ["Error in batched write"]  # the filter is gone
+def test_only_the_two_internal_records_are_dropped_while_the_client_runs(caplog):
+    caplog.set_level(logging.INFO)
+    never_retrieved = "Task exception was never retrieved"
+    with dask_internals_quiet():
+        assert _logged(caplog, "distributed.batched", "Error in batched write", OSError("stream closed")) == []
+        assert _logged(caplog, "asyncio", never_retrieved, AllExit()) == []
+        assert _logged(caplog, "distributed.batched", "Batched Comm Closed", OSError()) == ["Batched Comm Closed"]
+        assert _logged(caplog, "asyncio", never_retrieved, ValueError("ours")) == [never_retrieved]
+    assert _logged(caplog, "distributed.batched", "Error in batched write", OSError()) == ["Error in batched write"]
+    assert _logged(caplog, "asyncio", never_retrieved, AllExit()) == [never_retrieved]

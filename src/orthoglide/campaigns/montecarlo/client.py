@@ -6,6 +6,7 @@ results under that watchdog, and the clean-up at the end."""
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
 import os
 import sys
@@ -18,7 +19,7 @@ from .interrupts import held
 from .tls import TlsFiles, connection_error, security
 
 __all__ = ["POLL_S", "open_client", "Watchdog", "batch_outcomes", "forget_plugin", "quiet_client_logs", "close_client",
-           "batched_write_failures_reported_by_the_watchdog"]
+           "dask_internals_quiet"]
 
 POLL_S = 1.0  # how often the client checks its scheduler and workers while waiting [s]
 _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
@@ -146,27 +147,38 @@ def forget_plugin(client, plugin: str) -> None:
     thread.join(_UNREGISTER_S)
 
 
-class _BatchedWriteFailure:
-    """Drops distributed's "Error in batched write" record: a write that fails that way (the
-    scheduler killed mid-send) breaks the client's connection, which the watchdog reports as the
-    lost scheduler with how to resume; the record adds only a traceback of Dask's internals."""
+class _DaskInternals:
+    """Drops two records of Dask's internals that say nothing to the user, seen in the cluster tests:
+
+    - distributed's "Error in batched write" (the scheduler killed mid-send): the write breaks the
+      client's connection, which the watchdog reports as the lost scheduler, with how to resume;
+    - asyncio's "Task exception was never retrieved" of an ``AllExit``: distributed's gather stops
+      its waits on the first failed future with that exception and never collects the others'.
+    """
 
     @staticmethod
     def filter(record) -> bool:
-        return record.getMessage() != "Error in batched write"
+        if record.name == "distributed.batched":
+            return record.getMessage() != "Error in batched write"
+        error = record.exc_info[1] if record.exc_info else None
+        return type(error).__name__ != "AllExit" or type(error).__module__ != "distributed.client"
 
 
 @contextlib.contextmanager
-def batched_write_failures_reported_by_the_watchdog():
-    """Within the block, distributed's failed batched writes are left to :class:`Watchdog` to report."""
+def dask_internals_quiet():
+    """Within the block, :class:`_DaskInternals` filters the loggers of distributed's batched stream
+    and of asyncio; every other record passes."""
     import logging
 
-    logger = logging.getLogger("distributed.batched")
-    logger.addFilter(_BatchedWriteFailure)
+    loggers = [logging.getLogger(name) for name in ("distributed.batched", "asyncio")]
+    for logger in loggers:
+        logger.addFilter(_DaskInternals)
     try:
         yield
     finally:
-        logger.removeFilter(_BatchedWriteFailure)
+        gc.collect()  # asyncio reports a never-retrieved exception when its task is collected: now
+        for logger in loggers:
+            logger.removeFilter(_DaskInternals)
 
 
 def quiet_client_logs() -> None:

@@ -32,7 +32,7 @@ from .store import encode_outcome, finished_keys, prepare_out, task_key
 from .summary import write_tables
 from .tls import TlsFiles, resolve_tls
 from .worker import FmuBundle, run_tasks
-from .client import (POLL_S, Watchdog, batch_outcomes, batched_write_failures_reported_by_the_watchdog, close_client,
+from .client import (POLL_S, Watchdog, batch_outcomes, close_client, dask_internals_quiet,
                      forget_plugin, open_client, quiet_client_logs)
 from .interrupts import held
 
@@ -263,23 +263,23 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
     runs, wall, n_workers = 0, 0.0, 0
     try:
         if to_run:
-            own = client is None
-            cluster = None
-            if own:
-                client, cluster = open_client(scheduler, workers, connect_timeout, tls)
-            try:
-                n_workers = check_workers(client, describe_environment(), cluster_timeout)
-                shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
-                start = time.perf_counter()
-                with batched_write_failures_reported_by_the_watchdog():
-                    runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
-                wall = time.perf_counter() - start
-            except SchedulerLost:
-                quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
-                raise
-            finally:
+            with dask_internals_quiet():  # from the client's start to its close
+                own = client is None
+                cluster = None
                 if own:
-                    close_client(client, cluster)
+                    client, cluster = open_client(scheduler, workers, connect_timeout, tls)
+                try:
+                    n_workers = check_workers(client, describe_environment(), cluster_timeout)
+                    shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
+                    start = time.perf_counter()
+                    runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
+                    wall = time.perf_counter() - start
+                except SchedulerLost:
+                    quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
+                    raise
+                finally:
+                    if own:
+                        close_client(client, cluster)
     finally:  # also on an error or a signal: the finished tasks are in the tables
         samples, failures, summary, claims, _ = write_tables(config, out, samples_dir)
     return MonteCarloOutcome(out, samples, failures, summary, claims, executed=to_run, skipped=skipped,
