@@ -261,7 +261,7 @@ class FmuComponent(RawAccess):
         self._initialized = True
         errors = [m for m in self.log[logged:] if m.startswith(("[ERROR]", "[FATAL]"))]
         if errors:
-            # an FMU may report a bad parameter only through its logger (see fmu_support.slave)
+            # a user's FMU may report a bad parameter only through its logger (ours answer Error)
             raise FmuError(self.name, self._calls["exit_init"], start_time,
                            "the FMU logged errors during initialisation", self.log)
 

@@ -20,7 +20,7 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 from orthoglide_control.sampling import SAMPLE_TIME
 
 from .build_info import check_same_build
-from .errors import ReadRefused
+from .errors import CallRefused, ReadRefused
 from .variables import UNITS, Var
 
 __all__ = ["DescribedSlave"]
@@ -99,23 +99,36 @@ class DescribedSlave(Fmi2Slave):
     # pythonfmu's loader answers a callback that raises with fmi2Fatal (the instance is then
     # corrupted for the standard), and pythonfmu 0.7.0's stock loader released the Python instance
     # twice (a host crash at random; our patched loader of fmu_support.loader releases it once). So
-    # no callback raises, but a getter refusing a read with ReadRefused, which our loader answers
-    # with fmi2Error: a failure is logged as fmi2Error and reported by the next do_step as fmi2Discard.
+    # no callback raises, but with CallRefused (ReadRefused for a read), which our loader answers
+    # with fmi2Error and logs: a failed initialisation is fmi2Error, and so is, as in the native
+    # FMI layer's state "Error", every later call but a read, fmi2Terminate and fmi2Reset.
+    def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
+        self._refuse_after_failure("fmi2SetupExperiment")
+
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
         # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros;
         # a parameter set in Initialization Mode (ecos applies its parameter set there) rebuilds it
         # before the next read. A failure is reported by exit_initialization_mode.
+        self._refuse_after_failure("fmi2EnterInitializationMode")
         self._in_initialization = True
         self._initialize()
 
     def exit_initialization_mode(self):
+        self._refuse_after_failure("fmi2ExitInitializationMode")
         self._in_initialization = False
         if self._model_ready and not self._parameters_changed:
             return  # built in Initialization Mode from the same parameters
         message = self._initialize()
         if message:
-            self.fail(message)
+            self._failure = message
+            raise CallRefused(message)  # fmi2Error, the message logged once (the native twin's)
+
+    def _refuse_after_failure(self, call: str) -> None:
+        """After a failed initialisation, refuse `call` as the native layer's state check does."""
+        if self._failure is not None:
+            raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': {call} is not allowed in "
+                              "state Error (a failed initialisation or step)")
 
     def _parameter_setter(self, name: str) -> Callable[[Any], None]:
         def setter(value):
@@ -147,10 +160,10 @@ class DescribedSlave(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if self._failure is not None:
-            return self.reject_step(f"cannot step: {self._failure}")
-        if not (math.isfinite(step_size) and step_size > 0.0):  # the native layer's check and message
-            return self.reject_step(f"{self.__class__.__name__} '{self.instance_name}': communication step size "
-                                    f"{step_size:g} s must be finite and > 0")
+            raise CallRefused(f"cannot step: {self._failure}")  # fmi2Error, as the native twin
+        if not (math.isfinite(step_size) and step_size > 0.0):  # the native layer's check, message, fmi2Error
+            raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': communication step size "
+                              f"{step_size:g} s must be finite and > 0")
         try:
             self.step(current_time, step_size)
         except ValueError as err:
@@ -163,13 +176,15 @@ class DescribedSlave(Fmi2Slave):
 
     # Variable access from the host. pythonfmu raises on a value reference of the wrong type or on
     # setting a variable without setter (an output, a constant); a raise would be fmi2Fatal (see
-    # above), so a write is refused with a logged error, a read with ReadRefused (fmi2Error).
+    # above), so a write is refused with a logged error, a read with ReadRefused (fmi2Error); after
+    # a failed initialisation every write is refused with CallRefused (fmi2Error).
     def _refusal(self, call: str, vrs, err: Exception) -> str:
         names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
         return f"{self.__class__.__name__} '{self.instance_name}': {call} of {names} refused: " \
                f"{err or type(err).__name__}"
 
     def _guarded(self, call: str, function, vrs, *values):
+        self._refuse_after_failure(call)
         try:
             return function(vrs, *values)
         except Exception as err:
@@ -237,11 +252,6 @@ class DescribedSlave(Fmi2Slave):
     def failure(self) -> Optional[str]:
         """The message of the failed initialisation, or None."""
         return self._failure
-
-    def fail(self, message: str) -> None:
-        """Log ``message`` as fmi2Error and refuse every later step."""
-        self._failure = message
-        self.log(message, Fmi2Status.error)
 
     def reject_step(self, message: str) -> bool:
         """Log ``message`` as fmi2Error; ``do_step`` returns the result (False gives fmi2Discard)."""

@@ -12,8 +12,9 @@ from pythonfmu's sources with ``fmu_support/loader/pythonfmu-loader.patch``.
    balance it, and so does every pythonfmu FMU built against the stock loader.
 2. When a callback raised, the stock loader released the Python instance and released it again in
    ``fmi2FreeInstance``. The patched loader releases it once, but a raise is still fmi2Fatal
-   unless it is a :class:`~fmu_support.errors.ReadRefused` (fmi2Error); hence no callback of ours
-   raises anything else (see :mod:`fmu_support.slave`).
+   unless it is a :class:`~fmu_support.errors.CallRefused` (a refused read, a failed
+   initialisation and what the native twin refuses after it: fmi2Error); hence no callback of
+   ours raises anything else (see :mod:`fmu_support.slave`).
 """
 
 from __future__ import annotations

@@ -82,7 +82,7 @@ class TrajectoryGenerator(DescribedSlave):
         self._index = 0
 
     def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
-        # a callback: must not raise (see fmu_support.slave)
+        super().setup_experiment(start_time, stop_time, tolerance)  # refused after a failed initialisation
         self._start_time = float(start_time) if start_time is not None else 0.0
 
     def initialize_model(self) -> None:

@@ -2,8 +2,9 @@
 ones (tests/native/conformance/test_fmi_layer.py): every Real input set to NaN, ±Inf and ±1e308 in
 Step Mode, every Real parameter to NaN, +Inf and 1e308 before initialisation, then the outputs
 read, a step, the outputs read again; then steps of 0, < 0, NaN, Inf and 1e9 s. No call answers OK with a
-non-finite output, every refused call is logged (an initialisation pythonfmu cannot refuse
-through the logger), and none answers Fatal: a refused read is Error, as in the native twins."""
+non-finite output, every refused call is logged, and none answers Fatal: a refused read is Error,
+and so are a failed initialisation, the steps after it and a bad step size, as in the native
+twins (call for call: tests/native/conformance/test_refused_reads_in_a_c_host.py)."""
 
 from __future__ import annotations
 
@@ -28,7 +29,8 @@ def _call(comp, record, case, call, function, *args):
         result = function(*args)
     except FmuError as err:  # a status, or errors the FMU logged during initialisation (status OK)
         status = re.search(r"status (\d)", str(err))
-        record.append((case, call, int(status.group(1)) if status else 3, True, len(comp.log) > logged))
+        record.append((case, call, int(status.group(1)) if status else "OK, errors logged", True,
+                       len(comp.log) > logged))
         return None
     finite = result is None or all(math.isfinite(v) for v in result)
     record.append((case, call, 0, finite, len(comp.log) > logged))
@@ -70,5 +72,9 @@ def test_bad_values_never_give_ok_with_a_non_finite_output(fmu_dir, model):
     assert [r for r in record if r[2] == 4] == []  # a refusal leaves the instance usable: never Fatal
     if model.endswith("Controller"):  # the forces of a bad input: the read refused with Error
         assert {r[2] for r in record if r[1] == "get"} == {0, 3}
+    assert [r for r in record if r[2] == "OK, errors logged"] == []  # a failed initialisation answers Error
+    failed = {r[0] for r in record if r[1] == "initialize" and r[2] == 3}
+    assert len(failed) >= len(PARAMETER_VALUES)  # the parameters' NaN, +Inf and 1e308
+    assert {r[2] for r in record if r[0] in failed and r[1] == "step"} == {3}  # Error, as the native layer
     steps = {r[0]: r[2] for r in record if r[1] == "step" and r[0].startswith("h=")}
-    assert all(status != 0 for status in steps.values()), steps
+    assert steps == {"h=0.0": 3, "h=-0.0025": 3, "h=nan": 3, "h=inf": 3, "h=1000000000.0": 2}, steps

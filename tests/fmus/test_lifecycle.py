@@ -81,6 +81,26 @@ def test_terminate_and_free_after_an_error_then_start_again(fmu_dir):
         assert np.isfinite(_run(comp, parameters={"position_noise_variance": 0.0})).all()
 
 
+@pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
+def test_a_failed_initialisation_is_an_error_and_a_reset_runs_again(fmu_dir, native_fmu_dir, flavour):
+    """Both flavours: fmi2ExitInitializationMode answers Error with the parameter's message, the
+    step after it Error; fmi2Reset and the defaults then give the rows of a fresh instance."""
+    fmu = (fmu_dir if flavour == "pythonfmu" else native_fmu_dir) / "OrthoglidePlant.fmu"
+    with FmuComponent("plant", fmu) as comp:
+        comp.instantiate()
+        comp.set_parameters({"platform_mass": -1.0})
+        with pytest.raises(FmuError, match=r"(?s)fmi2ExitInitializationMode failed with status 3 \(error\).*"
+                                           r"parameter platform_mass = -1.0 kg is outside the allowed range"):
+            comp.initialize(0.0)
+        with pytest.raises(FmuError, match=r"(?s)fmi2DoStep failed with status 3 \(error\).*cannot step: parameter"):
+            comp.do_step(0.0, TE)
+        comp.reset()
+        again = _run(comp, parameters={"seed": 3})
+    with FmuComponent("plant", fmu) as comp:
+        comp.instantiate()
+        assert np.array_equal(again, _run(comp, parameters={"seed": 3}))
+
+
 def test_fmus_of_another_build_are_refused(fmu_dir, tmp_path):
     """An FMU whose recorded source hash differs from the packages already loaded in the process."""
     source = fmu_dir / "CtcController.fmu"

@@ -106,22 +106,21 @@ def test_variable_step_sizes_equal_the_python_twin(fmu_dir, native_fmu_dir):
     assert _relative_difference(run(fmu_dir / "OrthoglidePlant.fmu"), run(native_fmu_dir / "OrthoglidePlant.fmu")) <= 1e-12
 
 
-def _first_error(path: Path, parameters: dict) -> tuple[str, bool]:
-    """(first logged message, whether a step was refused) after initialising with ``parameters``."""
+def _first_error(path: Path, parameters: dict) -> tuple[str, tuple]:
+    """(first logged message, statuses of fmi2ExitInitializationMode and of the step after it)
+    after initialising with ``parameters``."""
+    statuses = []
     with instance(path) as plant:
         plant.set(parameters)
         plant.slave.setupExperiment(startTime=0.0)
         plant.slave.enterInitializationMode()
-        try:
-            plant.slave.exitInitializationMode()
-        except FMICallException:
-            pass
-        try:
-            plant.slave.doStep(0.0, 2.5e-3)
-            refused = False
-        except FMICallException:
-            refused = True
-        return plant.log[0] if plant.log else "", refused
+        for call in (plant.slave.exitInitializationMode, lambda: plant.slave.doStep(0.0, 2.5e-3)):
+            try:
+                call()
+                statuses.append(0)
+            except FMICallException as err:
+                statuses.append(err.status)
+        return plant.log[0] if plant.log else "", tuple(statuses)
 
 
 BAD_PARAMETERS = {
@@ -138,11 +137,11 @@ BAD_PARAMETERS = {
 @pytest.mark.parametrize("case", BAD_PARAMETERS)
 def test_bad_parameter_same_message_and_no_step(fmu_dir, native_fmu_dir, case):
     parameters, expected = BAD_PARAMETERS[case]
-    python_message, python_refused = _first_error(fmu_dir / "OrthoglidePlant.fmu", parameters)
-    native_message, native_refused = _first_error(native_fmu_dir / "OrthoglidePlant.fmu", parameters)
+    python_message, python_statuses = _first_error(fmu_dir / "OrthoglidePlant.fmu", parameters)
+    native_message, native_statuses = _first_error(native_fmu_dir / "OrthoglidePlant.fmu", parameters)
     assert expected in python_message
     assert native_message == python_message
-    assert python_refused and native_refused
+    assert python_statuses == native_statuses == (3, 3)  # Error: the initialisation, then the step
 
 
 def _leave_workspace(path: Path):
