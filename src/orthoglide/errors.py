@@ -58,8 +58,9 @@ class HostError(OrthoglideError, RuntimeError):
 
 
 class HostUnsupported(HostError, ValueError):
-    """The host cannot run this SSP (an FMI version it does not load): a usage error, refused
-    before the host is started."""
+    """The host cannot run this SSP (an FMI version it does not load) or with these options
+    (``--proxy`` other than with ecos, ``--clean-env`` with FMPy): a usage error, refused before the
+    host is started."""
 
 
 class MonteCarloError(OrthoglideError, ValueError):

@@ -74,6 +74,20 @@ def test_fmpy_is_no_clean_host(native_ssps):
         run_host("fmpy-ssp", native_ssps["ctc"], clean=True)
 
 
+@pytest.mark.parametrize("host, option, message", [
+    ("fmpy-ssp", "--clean-env", "--clean-env needs a host without Python: ecos or libcosim (FMPy is Python)"),
+    ("fmpy-ssp", "--proxy", "--proxy is only available with --host ecos (FMPy has no out-of-process mode)"),
+    ("libcosim", "--proxy", "--proxy is only available with --host ecos")])
+def test_an_option_the_host_lacks_is_a_usage_error(native_ssps, host, option, message, tmp_path, capsys):
+    from orthoglide.cli import main
+
+    out = tmp_path / "out.csv"
+    assert main(["host-run", "--host", host, str(native_ssps["ctc"]), "--out", str(out), option]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"orthoglide host-run: error: {host}: {message}") and "Traceback" not in err, err
+    assert not out.exists()
+
+
 def test_no_python_variable_leaks_into_the_host(native_ssps, monkeypatch):
     require_host("ecos")
     monkeypatch.setenv("PYTHONPATH", "/nonexistent")

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 
+from ...errors import HostUnsupported
 from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, run_process
 
 __all__ = ["run", "available", "HOST"]
@@ -51,9 +52,9 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
         proxy: bool = False, clean: bool = False) -> HostRun:
     """Simulate ``ssp`` with FMPy's ``simulate_ssp`` on its default experiment; return our columns."""
     if proxy:
-        raise HostError(HOST, "--proxy is only available with --host ecos (FMPy has no out-of-process mode)")
+        raise HostUnsupported(HOST, "--proxy is only available with --host ecos (FMPy has no out-of-process mode)")
     if clean:
-        raise HostError(HOST, "--clean-env needs a host without Python: ecos or libcosim (FMPy is Python)")
+        raise HostUnsupported(HOST, "--clean-env needs a host without Python: ecos or libcosim (FMPy is Python)")
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
     with tempfile.TemporaryDirectory(prefix="orthoglide-fmpy-ssp-") as tmp:
         result = Path(tmp) / "result.npz"

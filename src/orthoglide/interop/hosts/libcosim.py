@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 
+from ...errors import HostUnsupported
 from .common import read_system, DEFAULT_TIMEOUT, HostError, HostRun, check_columns, host_scratch, run_process
 
 __all__ = ["run", "available", "c_host", "read_table", "HOST", "NANOSECONDS"]
@@ -50,7 +51,7 @@ def run(ssp: str | Path, stop_time: float | None = None, timeout: float = DEFAUL
     libcosim's C library in a C host (:func:`c_host`) with a clean environment, no Python in the
     process (for SSPs of native FMUs); ``all_cpus``: the host not kept on one CPU (:mod:`.affinity`)."""
     if proxy:
-        raise HostError(HOST, "--proxy is only available with --host ecos (use libcosim's proxyfmu "
+        raise HostUnsupported(HOST, "--proxy is only available with --host ecos (use libcosim's proxyfmu "
                         "URIs in an OSP configuration instead)")
     ssp = Path(ssp).resolve()
     system, h, stop, steps = read_system(HOST, ssp, stop_time)
