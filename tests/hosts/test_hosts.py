@@ -162,7 +162,7 @@ def test_host_run_command_reports_errors_with_exit_code_1(tmp_path, capsys):
     assert "fmpy-ssp" in capsys.readouterr().err
     args = parser.parse_args(["host-run", str(bad), "--host", "libcosim", "--proxy", "--out",
                               str(tmp_path / "x.csv")])
-    assert args.func(args) == 1
+    assert args.func(args) == 2  # an option the host lacks: a usage error, refused before the SSP is read
 
 
 @pytest.mark.parametrize("host", ["ecos", "libcosim"])
