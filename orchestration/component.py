@@ -55,6 +55,12 @@ _libc = cdll.LoadLibrary(find_library("c"))
 _libc.calloc.restype = c_void_p
 
 
+def _returned(status: int) -> str:
+    """What a failed call's status says: ``the FMU returned Error (status 3)``."""
+    name = STATUS_LABELS[status].capitalize() if 0 <= status < len(STATUS_LABELS) else "an illegal status"
+    return f"the FMU returned {name} (status {status})"
+
+
 class FmuComponent(RawAccess):
     """An FMI 2.0 or FMI 3.0 co-simulation FMU instantiated under ``name``.
 
@@ -168,8 +174,8 @@ class FmuComponent(RawAccess):
     def _call(self, call: str, function, *args):
         try:
             return function(*args)
-        except FMICallException as err:
-            raise FmuError(self.name, call, self.time, str(err), self.log) from err
+        except FMICallException as err:  # FMPy's text repeats the call's name: say the status only
+            raise FmuError(self.name, call, self.time, _returned(err.status), self.log) from err
         except Exception as err:
             raise FmuError(self.name, call, self.time, repr(err), self.log) from err
 

@@ -89,10 +89,11 @@ def test_a_failed_initialisation_is_an_error_and_a_reset_runs_again(fmu_dir, nat
     with FmuComponent("plant", fmu) as comp:
         comp.instantiate()
         comp.set_parameters({"platform_mass": -1.0})
-        with pytest.raises(FmuError, match=r"(?s)fmi2ExitInitializationMode failed with status 3 \(error\).*"
-                                           r"parameter platform_mass = -1.0 kg is outside the allowed range"):
+        with pytest.raises(FmuError, match=r"(?s)fmi2ExitInitializationMode failed at t = 0 s: the FMU returned "
+                                           r"Error \(status 3\).*parameter platform_mass = -1.0 kg is outside"):
             comp.initialize(0.0)
-        with pytest.raises(FmuError, match=r"(?s)fmi2DoStep failed with status 3 \(error\).*cannot step: parameter"):
+        with pytest.raises(FmuError, match=r"(?s)fmi2DoStep failed at t = .* s: the FMU returned Error \(status 3\)"
+                                           r".*cannot step: parameter"):
             comp.do_step(0.0, TE)
         comp.reset()
         again = _run(comp, parameters={"seed": 3})

@@ -222,7 +222,7 @@ def _refused_read_and_step(fmu, index, value, parameters=None):
         with pytest.raises(FmuError):
             ctrl.get_real(vout)
         logged = len(ctrl.log)
-        with pytest.raises(FmuError, match="fmi2DoStep failed with status 2"):  # Discard, state kept
+        with pytest.raises(FmuError, match=r"fmi2DoStep failed at t = .* s: the FMU returned Discard \(status 2\)"):  # Discard, state kept
             ctrl.do_step(0.0, TE)
         step = errors(ctrl.log[logged:])
         ctrl.set_real(vin, inputs(0))  # the host corrects the input: the instance goes on
@@ -253,7 +253,7 @@ def test_a_bad_input_refuses_the_read_and_the_step_in_both_flavours(twins, index
             _refused_read_and_step(fmu, index, value, {"force_limit": force_limit}) for fmu in twins)
     prefix = f"[ERROR] {twins[1].stem} 'controller': "
     for read in (python_read, native_read):
-        assert "fmi2GetReal failed with status 3 (error)" in read  # Error, never Fatal
+        assert "fmi2GetReal failed at t = 0 s: the FMU returned Error (status 3)" in read  # Error, never Fatal
     assert native_log[0].startswith(f"{prefix}output failed: ") and message in native_log[0]
     assert native_log[1:] == [f"{prefix}fmi2GetReal: output force_1 = nan N is not finite: refused"] * 2
     assert python_log == native_log  # the reason once for these inputs, then each refusal
