@@ -176,8 +176,8 @@ class DescribedSlave(Fmi2Slave):
 
     # Variable access from the host. pythonfmu raises on a value reference of the wrong type or on
     # setting a variable without setter (an output, a constant); a raise would be fmi2Fatal (see
-    # above), so a write is refused with a logged error, a read with ReadRefused (fmi2Error); after
-    # a failed initialisation every write is refused with CallRefused (fmi2Error).
+    # above), so a write is refused with CallRefused and a read with ReadRefused (both fmi2Error,
+    # as in the native layer), and so is every write after a failed initialisation.
     def _refusal(self, call: str, vrs, err: Exception) -> str:
         names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
         return f"{self.__class__.__name__} '{self.instance_name}': {call} of {names} refused: " \
@@ -187,9 +187,10 @@ class DescribedSlave(Fmi2Slave):
         self._refuse_after_failure(call)
         try:
             return function(vrs, *values)
+        except CallRefused:
+            raise
         except Exception as err:
-            self.log(self._refusal(call, vrs, err), Fmi2Status.error)
-            return None
+            raise CallRefused(self._refusal(call, vrs, err)) from None
 
     def _read(self, call: str, function, vrs) -> list:
         try:
@@ -199,8 +200,18 @@ class DescribedSlave(Fmi2Slave):
 
     def _fast_set_real(self, vrs, values):
         setters = self._real_setters
+        if not all(vr in setters for vr in vrs):  # all or nothing, as the native layer: check first
+            self._refuse_real_write(vrs)
         for vr, value in zip(vrs, values):
             setters[vr](value)
+
+    def _refuse_real_write(self, vrs) -> None:
+        bad = next(vr for vr in vrs if vr not in self._real_setters)
+        variable = self.vars.get(bad)
+        if variable is not None and variable.causality in (Fmi2Causality.output, Fmi2Causality.local):
+            raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': fmi2SetReal: {variable.name} is "
+                              "an output and cannot be set")  # the native layer's text
+        raise KeyError(bad)  # another variable type, or no such reference: the generic refusal
 
     def _fast_get_real(self, vrs):
         getters = self._real_getters

@@ -120,12 +120,18 @@ def test_fmus_of_another_build_are_refused(fmu_dir, tmp_path):
             theirs.initialize(0.0)
 
 
-def test_setting_an_output_is_refused_without_crashing_the_host(fmu_dir):
-    with FmuComponent("controller", fmu_dir / "CtcController.fmu") as comp:
+@pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
+def test_setting_an_output_is_an_error_and_the_instance_goes_on(fmu_dir, native_fmu_dir, flavour):
+    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
+    with FmuComponent("controller", folder / "CtcController.fmu") as comp:
         comp.instantiate()
         comp.initialize(0.0)
-        comp.set_value("force_2", 1.0)  # illegal for an output: logged, ignored
-        assert any("fmi2SetReal of ['force_2'] refused" in m for m in comp.log)
+        q_meas_1, force_2 = comp.value_references(["q_meas_1", "force_2"])
+        before = comp.get_real([q_meas_1])
+        with pytest.raises(FMICallException, match=r"status 3 \(error\)"):  # Error, in both flavours
+            comp._slave.setReal([q_meas_1, force_2], [0.25, 1.0])
+        assert comp.get_real([q_meas_1]) == before  # all or nothing: the input before the output is not set
+        assert "[ERROR] CtcController 'controller': fmi2SetReal: force_2 is an output and cannot be set" in comp.log
         assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
 
 
