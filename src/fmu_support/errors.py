@@ -31,3 +31,12 @@ class CallRefused(OrthoglideError, ValueError):
 class ReadRefused(CallRefused):
     """An FMU's read refused (an output that is not finite, a wrong value reference); the message
     names the variable and its value. A getter's refusal: fmi2Error, as :class:`CallRefused`."""
+
+
+class ParameterFixed(CallRefused):
+    """A fixed parameter set after Initialization Mode: its setter does not know which FMI call
+    set it, so the caller (``DescribedSlave._guarded``) refuses the call with the native text."""
+
+    def __init__(self, name: str):
+        super().__init__(name)
+        self.name = name

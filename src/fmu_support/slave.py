@@ -20,7 +20,7 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 from orthoglide_control.sampling import SAMPLE_TIME
 
 from .build_info import check_same_build
-from .errors import CallRefused, ReadRefused
+from .errors import CallRefused, ParameterFixed, ReadRefused
 from .variables import UNITS, Var
 
 __all__ = ["DescribedSlave"]
@@ -54,6 +54,7 @@ class DescribedSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._failure: Optional[str] = None
+        self._state_after_init: Optional[str] = None  # the native layer's name: Step Mode, Terminated
         self._in_initialization = False
         self._parameters_changed = False
         self._model_ready = False
@@ -67,7 +68,7 @@ class DescribedSlave(Fmi2Slave):
                 getter = self.safe_output(getter)
             setter = self.input_setter(var.name) if var.kind == "input" else None
             if var.kind == "parameter":
-                setter = self._parameter_setter(var.name)
+                setter = self._parameter_setter(var.name, fixed=not var.tunable)
             if getter is None:
                 setattr(self, var.name, var.start)
             self.register_variable(self._pythonfmu_variable(var, getter, setter))
@@ -78,6 +79,8 @@ class DescribedSlave(Fmi2Slave):
         self._output_of = {vr: info[v.name] for vr, v in self.vars.items() if info[v.name].kind == "output"}
         self._real_setters = {vr: v.setter for vr, v in self.vars.items()
                               if isinstance(v, Real) and v.setter is not None}
+        self._fixed_vrs = {vr for vr, v in self.vars.items()  # the fixed parameters
+                               if info[v.name].kind == "parameter" and not info[v.name].tunable}
 
     # -- hooks for subclasses ------------------------------------------------------------------
     def output_getter(self, name: str) -> Optional[Callable[[], Any]]:
@@ -117,21 +120,30 @@ class DescribedSlave(Fmi2Slave):
     def exit_initialization_mode(self):
         self._refuse_after_failure("fmi2ExitInitializationMode")
         self._in_initialization = False
-        if self._model_ready and not self._parameters_changed:
-            return  # built in Initialization Mode from the same parameters
-        message = self._initialize()
-        if message:
-            self._failure = message
-            raise CallRefused(message)  # fmi2Error, the message logged once (the native twin's)
+        if not self._model_ready or self._parameters_changed:  # else built in Initialization Mode
+            message = self._initialize()
+            if message:
+                self._failure = message
+                raise CallRefused(message)  # fmi2Error, the message logged once (the native twin's)
+        self._state_after_init = "Step Mode"
+        self._real_setters = {vr: setter for vr, setter in self._real_setters.items()
+                              if vr not in self._fixed_vrs}  # fixed from now on: refused
+
+    def terminate(self):
+        if self._state_after_init is not None or self._failure is not None:
+            self._state_after_init = "Terminated"
 
     def _refuse_after_failure(self, call: str) -> None:
         """After a failed initialisation, refuse `call` as the native layer's state check does."""
         if self._failure is not None:
+            state = self._state_after_init or "Error (a failed initialisation or step)"
             raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': {call} is not allowed in "
-                              "state Error (a failed initialisation or step)")
+                              f"state {state}")
 
-    def _parameter_setter(self, name: str) -> Callable[[Any], None]:
+    def _parameter_setter(self, name: str, fixed: bool) -> Callable[[Any], None]:
         def setter(value):
+            if fixed and self._state_after_init is not None:
+                raise ParameterFixed(name)
             setattr(self, name, value)
             self._parameters_changed = True
         return setter
@@ -187,10 +199,16 @@ class DescribedSlave(Fmi2Slave):
         self._refuse_after_failure(call)
         try:
             return function(vrs, *values)
+        except ParameterFixed as err:
+            raise CallRefused(self._fixed_refusal(call, err.name)) from None
         except CallRefused:
             raise
         except Exception as err:
             raise CallRefused(self._refusal(call, vrs, err)) from None
+
+    def _fixed_refusal(self, call: str, name: str) -> str:
+        return (f"{self.__class__.__name__} '{self.instance_name}': {call}: {name} cannot be set in state "
+                f"{self._state_after_init} (a fixed parameter is set before initialisation)")  # the native text
 
     def _read(self, call: str, function, vrs) -> list:
         try:
@@ -211,6 +229,8 @@ class DescribedSlave(Fmi2Slave):
         if variable is not None and variable.causality in (Fmi2Causality.output, Fmi2Causality.local):
             raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': fmi2SetReal: {variable.name} is "
                               "an output and cannot be set")  # the native layer's text
+        if bad in self._fixed_vrs and self._state_after_init is not None:
+            raise CallRefused(self._fixed_refusal("fmi2SetReal", variable.name))
         raise KeyError(bad)  # another variable type, or no such reference: the generic refusal
 
     def _fast_get_real(self, vrs):

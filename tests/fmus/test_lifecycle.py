@@ -121,6 +121,27 @@ def test_fmus_of_another_build_are_refused(fmu_dir, tmp_path):
 
 
 @pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
+def test_a_fixed_parameter_set_after_initialisation_is_an_error_in_both_flavours(fmu_dir, native_fmu_dir, flavour):
+    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
+    prefix = "[ERROR] OrthoglidePlant 'plant': "
+    with FmuComponent("plant", folder / "OrthoglidePlant.fmu") as comp:
+        comp.instantiate()
+        comp.initialize(0.0)
+        mass, seed = comp.value_references(["platform_mass", "seed"])
+        for set_value, vr, value, call in ((comp._slave.setReal, mass, 9.0, "fmi2SetReal"),
+                                           (comp._slave.setInteger, seed, 7, "fmi2SetInteger")):
+            with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+                set_value([vr], [value])
+        assert comp.log[-2:] == [
+            f"{prefix}fmi2SetReal: platform_mass cannot be set in state Step Mode (a fixed parameter is set before "
+            "initialisation)",
+            f"{prefix}fmi2SetInteger: seed cannot be set in state Step Mode (a fixed parameter is set before "
+            "initialisation)"], comp.log
+        assert comp.get_real([mass]) == [3.0]  # not changed
+        assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
+
+
+@pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
 def test_setting_an_output_is_an_error_and_the_instance_goes_on(fmu_dir, native_fmu_dir, flavour):
     folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
     with FmuComponent("controller", folder / "CtcController.fmu") as comp:
