@@ -148,10 +148,11 @@ def forget_plugin(client, plugin: str) -> None:
 
 
 class _DaskInternals:
-    """Drops two records of Dask's internals that say nothing to the user, seen in the cluster tests:
+    """Drops records of Dask's internals that say nothing to the user, seen in the cluster tests:
 
-    - distributed's "Error in batched write" (the scheduler killed mid-send): the write breaks the
-      client's connection, which the watchdog reports as the lost scheduler, with how to resume;
+    - every record of distributed's batched stream to the scheduler ("Error in batched write",
+      "Batched Comm Closed", each with a traceback of Dask's internals): the stream fails when the
+      scheduler goes, which the watchdog reports as the lost scheduler, with how to resume;
     - asyncio's "Task exception was never retrieved" of an ``AllExit``: distributed's gather stops
       its waits on the first failed future with that exception and never collects the others'.
     """
@@ -159,7 +160,7 @@ class _DaskInternals:
     @staticmethod
     def filter(record) -> bool:
         if record.name == "distributed.batched":
-            return record.getMessage() != "Error in batched write"
+            return False
         error = record.exc_info[1] if record.exc_info else None
         return type(error).__name__ != "AllExit" or type(error).__module__ != "distributed.client"
 
