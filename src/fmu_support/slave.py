@@ -20,7 +20,8 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 from orthoglide_control.sampling import SAMPLE_TIME
 
 from .build_info import check_same_build
-from .errors import CallRefused, ParameterFixed, ReadRefused
+from .errors import CallRefused, ParameterFixed
+from .variable_access import VariableAccess
 from .variables import UNITS, Var
 
 __all__ = ["DescribedSlave"]
@@ -33,7 +34,10 @@ _CAUSALITY = {
 }
 
 
-class DescribedSlave(Fmi2Slave):
+_FAILED = "Error (a failed initialisation or step)"  # the native layer's name of that state
+
+
+class DescribedSlave(VariableAccess, Fmi2Slave):
     """pythonfmu slave whose variables come from :attr:`VARIABLES`.
 
     Subclasses set ``VARIABLES`` (a tuple of :class:`Var`), ``FEEDTHROUGH`` (whether the outputs
@@ -106,19 +110,19 @@ class DescribedSlave(Fmi2Slave):
     # with fmi2Error and logs: a failed initialisation is fmi2Error, and so is, as in the native
     # FMI layer's state "Error", every later call but a read, fmi2Terminate and fmi2Reset.
     def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
-        self._refuse_after_failure("fmi2SetupExperiment")
+        self._refuse_in_state("fmi2SetupExperiment")
 
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
         # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros;
         # a parameter set in Initialization Mode (ecos applies its parameter set there) rebuilds it
         # before the next read. A failure is reported by exit_initialization_mode.
-        self._refuse_after_failure("fmi2EnterInitializationMode")
+        self._refuse_in_state("fmi2EnterInitializationMode")
         self._in_initialization = True
         self._initialize()
 
     def exit_initialization_mode(self):
-        self._refuse_after_failure("fmi2ExitInitializationMode")
+        self._refuse_in_state("fmi2ExitInitializationMode")
         self._in_initialization = False
         if not self._model_ready or self._parameters_changed:  # else built in Initialization Mode
             message = self._initialize()
@@ -130,15 +134,27 @@ class DescribedSlave(Fmi2Slave):
                               if vr not in self._fixed_vrs}  # fixed from now on: refused
 
     def terminate(self):
-        if self._state_after_init is not None or self._failure is not None:
-            self._state_after_init = "Terminated"
+        if self._state() not in ("Step Mode", _FAILED):
+            self._refuse("fmi2Terminate")
+        self._state_after_init = "Terminated"
 
-    def _refuse_after_failure(self, call: str) -> None:
-        """After a failed initialisation, refuse `call` as the native layer's state check does."""
+    def _state(self) -> str:
+        """The name the native layer gives the state this instance is in."""
+        if self._state_after_init == "Terminated":
+            return "Terminated"
         if self._failure is not None:
-            state = self._state_after_init or "Error (a failed initialisation or step)"
-            raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': {call} is not allowed in "
-                              f"state {state}")
+            return _FAILED
+        return self._state_after_init or ("Initialization Mode" if self._in_initialization else "Instantiated")
+
+    def _refuse_in_state(self, call: str) -> None:
+        """Refuse `call` where the native layer's state check does: in state Error (a failed
+        initialisation) and after fmi2Terminate, every call but a read, fmi2Reset and fmi2FreeInstance."""
+        if self._failure is not None or self._state_after_init == "Terminated":
+            self._refuse(call)
+
+    def _refuse(self, call: str) -> None:
+        raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': {call} is not allowed in "
+                          f"state {self._state()}")
 
     def _parameter_setter(self, name: str, fixed: bool) -> Callable[[Any], None]:
         def setter(value):
@@ -171,8 +187,10 @@ class DescribedSlave(Fmi2Slave):
         return message
 
     def do_step(self, current_time: float, step_size: float) -> bool:
-        if self._failure is not None:
+        if self._failure is not None and self._state_after_init != "Terminated":
             raise CallRefused(f"cannot step: {self._failure}")  # fmi2Error, as the native twin
+        if self._state() != "Step Mode":
+            self._refuse("fmi2DoStep")
         if not (math.isfinite(step_size) and step_size > 0.0):  # the native layer's check, message, fmi2Error
             raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': communication step size "
                               f"{step_size:g} s must be finite and > 0")
@@ -185,98 +203,6 @@ class DescribedSlave(Fmi2Slave):
             return self.reject_step(f"{self.__class__.__name__} '{self.instance_name}' at t = "
                                     f"{current_time + step_size:.6g} s: internal error {err!r}")
         return True
-
-    # Variable access from the host. pythonfmu raises on a value reference of the wrong type or on
-    # setting a variable without setter (an output, a constant); a raise would be fmi2Fatal (see
-    # above), so a write is refused with CallRefused and a read with ReadRefused (both fmi2Error,
-    # as in the native layer), and so is every write after a failed initialisation.
-    def _refusal(self, call: str, vrs, err: Exception) -> str:
-        names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
-        return f"{self.__class__.__name__} '{self.instance_name}': {call} of {names} refused: " \
-               f"{err or type(err).__name__}"
-
-    def _guarded(self, call: str, function, vrs, *values):
-        self._refuse_after_failure(call)
-        try:
-            return function(vrs, *values)
-        except ParameterFixed as err:
-            raise CallRefused(self._fixed_refusal(call, err.name)) from None
-        except CallRefused:
-            raise
-        except Exception as err:
-            raise CallRefused(self._refusal(call, vrs, err)) from None
-
-    def _fixed_refusal(self, call: str, name: str) -> str:
-        return (f"{self.__class__.__name__} '{self.instance_name}': {call}: {name} cannot be set in state "
-                f"{self._state_after_init} (a fixed parameter is set before initialisation)")  # the native text
-
-    def _read(self, call: str, function, vrs) -> list:
-        try:
-            return function(vrs)
-        except Exception as err:
-            raise ReadRefused(self._refusal(call, vrs, err)) from None
-
-    def _fast_set_real(self, vrs, values):
-        setters = self._real_setters
-        if not all(vr in setters for vr in vrs):  # all or nothing, as the native layer: check first
-            self._refuse_real_write(vrs)
-        for vr, value in zip(vrs, values):
-            setters[vr](value)
-
-    def _refuse_real_write(self, vrs) -> None:
-        bad = next(vr for vr in vrs if vr not in self._real_setters)
-        variable = self.vars.get(bad)
-        if variable is not None and variable.causality in (Fmi2Causality.output, Fmi2Causality.local):
-            raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': fmi2SetReal: {variable.name} is "
-                              "an output and cannot be set")  # the native layer's text
-        if bad in self._fixed_vrs and self._state_after_init is not None:
-            raise CallRefused(self._fixed_refusal("fmi2SetReal", variable.name))
-        raise KeyError(bad)  # another variable type, or no such reference: the generic refusal
-
-    def _fast_get_real(self, vrs):
-        getters = self._real_getters
-        return [float(getters[vr]()) for vr in vrs]
-
-    def set_real(self, vrs, values):
-        self._guarded("fmi2SetReal", self._fast_set_real, vrs, values)
-
-    def set_integer(self, vrs, values):
-        self._guarded("fmi2SetInteger", super().set_integer, vrs, values)
-
-    def set_boolean(self, vrs, values):
-        self._guarded("fmi2SetBoolean", super().set_boolean, vrs, values)
-
-    def set_string(self, vrs, values):
-        self._guarded("fmi2SetString", super().set_string, vrs, values)
-
-    # No output leaves with OK unless finite (the native layer's read_real, native/common): a read
-    # that would hand out a NaN or an infinity is refused with ReadRefused, which our loader answers
-    # with fmi2Error and logs after the messages logged before it (the model's reason, if any), as
-    # the native twin logs them.
-    def get_real(self, vrs):
-        if self._in_initialization:
-            self._refresh_in_initialization()
-        values = self._read("fmi2GetReal", self._fast_get_real, vrs)
-        if not math.isfinite(sum(values)):  # one test on the hot path; a sum can also overflow
-            self._refuse_non_finite_output(vrs, values)
-        return values
-
-    def _refuse_non_finite_output(self, vrs, values) -> None:
-        for vr, value in zip(vrs, values):
-            var = self._output_of.get(vr)
-            if var is not None and not math.isfinite(value):
-                unit = f" {var.unit}" if var.unit and var.unit != "1" else ""
-                raise ReadRefused(f"{self.__class__.__name__} '{self.instance_name}': fmi2GetReal: output "
-                                  f"{var.name} = {value!r}{unit} is not finite: refused")
-
-    def get_integer(self, vrs):
-        return self._read("fmi2GetInteger", super().get_integer, vrs)
-
-    def get_boolean(self, vrs):
-        return self._read("fmi2GetBoolean", super().get_boolean, vrs)
-
-    def get_string(self, vrs):
-        return self._read("fmi2GetString", super().get_string, vrs)
 
     # -- helpers -------------------------------------------------------------------------------
     @property

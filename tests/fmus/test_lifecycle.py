@@ -121,6 +121,28 @@ def test_fmus_of_another_build_are_refused(fmu_dir, tmp_path):
 
 
 @pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
+def test_terminate_is_refused_where_the_native_state_machine_refuses_it(fmu_dir, native_fmu_dir, flavour):
+    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
+    prefix = "[ERROR] OrthoglidePlant 'plant': "
+    with FmuComponent("plant", folder / "OrthoglidePlant.fmu") as comp:
+        comp.instantiate()
+        with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+            comp._slave.terminate()  # before initialisation
+        comp.initialize(0.0)
+        comp._slave.terminate()
+        (q_1,) = comp.value_references(["q_1"])
+        assert np.isfinite(comp.get_real([q_1])).all()  # a read is allowed after fmi2Terminate
+        for call in (lambda: comp._slave.doStep(0.0, TE, True), comp._slave.terminate,
+                     lambda: comp._slave.setReal(comp.value_references(["force_1"]), [0.0])):
+            with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+                call()
+        assert comp.log[0] == f"{prefix}fmi2Terminate is not allowed in state Instantiated", comp.log
+        assert comp.log[-3:] == [f"{prefix}fmi2DoStep is not allowed in state Terminated",
+                                 f"{prefix}fmi2Terminate is not allowed in state Terminated",
+                                 f"{prefix}fmi2SetReal is not allowed in state Terminated"], comp.log
+
+
+@pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
 def test_a_fixed_parameter_set_after_initialisation_is_an_error_in_both_flavours(fmu_dir, native_fmu_dir, flavour):
     folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
     prefix = "[ERROR] OrthoglidePlant 'plant': "
