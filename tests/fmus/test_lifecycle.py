@@ -1,5 +1,6 @@
 """FMU lifecycle matrix: many instances per process, re-instantiation, reset, errors, mixed builds."""
 
+import contextlib
 import json
 import zipfile
 
@@ -15,6 +16,15 @@ L = 0.31058
 HOLD = {"force_2": 72.594}  # gravity compensation of the nominal plant at the isotropic point: g·7.4 kg [N]
 CONTROLLER_INPUTS = {**{f"q_ref_preview_{i}": L + 1e-4 for i in (1, 2, 3)},
                      **{f"q_meas_{i}": L for i in (1, 2, 3)}}
+
+
+@contextlib.contextmanager
+def _initialized(folder, model: str, name: str):
+    """The FMU ``model`` of ``folder`` instantiated as ``name`` and initialised at t = 0."""
+    with FmuComponent(name, folder / f"{model}.fmu") as comp:
+        comp.instantiate()
+        comp.initialize(0.0)
+        yield comp
 
 
 def _run(comp: FmuComponent, steps: int = 20, parameters=None, initialize=True) -> np.ndarray:
@@ -144,14 +154,10 @@ def test_terminate_is_refused_where_the_native_state_machine_refuses_it(fmu_dir,
 
 @pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
 def test_a_fixed_parameter_set_after_initialisation_is_an_error_in_both_flavours(fmu_dir, native_fmu_dir, flavour):
-    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
     prefix = "[ERROR] OrthoglidePlant 'plant': "
-    with FmuComponent("plant", folder / "OrthoglidePlant.fmu") as comp:
-        comp.instantiate()
-        comp.initialize(0.0)
+    with _initialized(fmu_dir if flavour == "pythonfmu" else native_fmu_dir, "OrthoglidePlant", "plant") as comp:
         mass, seed = comp.value_references(["platform_mass", "seed"])
-        for set_value, vr, value, call in ((comp._slave.setReal, mass, 9.0, "fmi2SetReal"),
-                                           (comp._slave.setInteger, seed, 7, "fmi2SetInteger")):
+        for set_value, vr, value in ((comp._slave.setReal, mass, 9.0), (comp._slave.setInteger, seed, 7)):
             with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
                 set_value([vr], [value])
         assert comp.log[-2:] == [
@@ -165,10 +171,7 @@ def test_a_fixed_parameter_set_after_initialisation_is_an_error_in_both_flavours
 
 @pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
 def test_setting_an_output_is_an_error_and_the_instance_goes_on(fmu_dir, native_fmu_dir, flavour):
-    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
-    with FmuComponent("controller", folder / "CtcController.fmu") as comp:
-        comp.instantiate()
-        comp.initialize(0.0)
+    with _initialized(fmu_dir if flavour == "pythonfmu" else native_fmu_dir, "CtcController", "controller") as comp:
         q_meas_1, force_2 = comp.value_references(["q_meas_1", "force_2"])
         before = comp.get_real([q_meas_1])
         with pytest.raises(FMICallException, match=r"status 3 \(error\)"):  # Error, in both flavours
@@ -180,10 +183,7 @@ def test_setting_an_output_is_an_error_and_the_instance_goes_on(fmu_dir, native_
 
 @pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
 def test_a_read_of_the_wrong_type_is_an_error_and_the_instance_goes_on(fmu_dir, native_fmu_dir, flavour):
-    folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
-    with FmuComponent("controller", folder / "CtcController.fmu") as comp:
-        comp.instantiate()
-        comp.initialize(0.0)
+    with _initialized(fmu_dir if flavour == "pythonfmu" else native_fmu_dir, "CtcController", "controller") as comp:
         (force,) = comp.value_references(["force_1"])
         for read in (comp._slave.getInteger, comp._slave.getBoolean, comp._slave.getString):
             with pytest.raises(FMICallException, match=r"status 3 \(error\)"):  # as the native twin
