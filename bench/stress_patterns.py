@@ -88,12 +88,9 @@ class _Set:
         """Initialise every FMU; the plant at (or 29 mm from) the trajectory's first point."""
         from orchestration import FmuError
 
-        trajectory, plant = self.parts["TrajectoryGenerator"], self.parts["OrthoglidePlant"]
-        trajectory.initialize(0.0)
-        first = trajectory.get_real(trajectory.value_references(("x_ref", "y_ref", "z_ref")))
-        offset = MISMATCH if start == "mismatch" else 0.0
-        plant.set_parameters({"initial_x": first[0] + offset, "initial_y": first[1],
-                              "initial_z": first[2]})
+        plant = self.parts["OrthoglidePlant"]
+        self.parts["TrajectoryGenerator"].initialize(0.0)
+        self._place_plant(start)
         events = []
         if event == "bad-parameter":
             plant.set_parameters({"max_substep": 5.0})  # allowed: [1e-6, 0.1] s
@@ -104,6 +101,14 @@ class _Set:
         except FmuError as err:
             events.append(f"plant refused its parameters: {err.detail}")
         return events
+
+    def _place_plant(self, start: str) -> None:
+        """Start the (instantiated) plant at, or 29 mm from, the initialised trajectory's first point."""
+        trajectory = self.parts["TrajectoryGenerator"]
+        first = trajectory.get_real(trajectory.value_references(("x_ref", "y_ref", "z_ref")))
+        offset = MISMATCH if start == "mismatch" else 0.0
+        self.parts["OrthoglidePlant"].set_parameters({"initial_x": first[0] + offset, "initial_y": first[1],
+                                                       "initial_z": first[2]})
 
     def run(self, steps: int, event: str, controller: str, t0: float = 0.0, beside=None) -> list[str]:
         """Close the loop trajectory -> ``controller`` -> plant for ``steps`` steps (the other two
@@ -160,9 +165,8 @@ class _Set:
         part.instantiate()
         self.parts[name] = part
         if name == "OrthoglidePlant":
-            self.initialize(start, "none")  # the plant's start needs the trajectory's first point
-        else:
-            part.initialize(0.0)
+            self._place_plant(start)  # the plant's start needs the trajectory's first point
+        part.initialize(0.0)
 
     def free(self) -> None:
         for part in self.parts.values():

@@ -110,19 +110,19 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
     # with fmi2Error and logs: a failed initialisation is fmi2Error, and so is, as in the native
     # FMI layer's state "Error", every later call but a read, fmi2Terminate and fmi2Reset.
     def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
-        self._refuse_in_state("fmi2SetupExperiment")
+        self._require_state("fmi2SetupExperiment", "Instantiated")
 
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
         # which ecos and libcosim propagate to connected inputs) are the initial values, not zeros;
         # a parameter set in Initialization Mode (ecos applies its parameter set there) rebuilds it
         # before the next read. A failure is reported by exit_initialization_mode.
-        self._refuse_in_state("fmi2EnterInitializationMode")
+        self._require_state("fmi2EnterInitializationMode", "Instantiated")
         self._in_initialization = True
         self._initialize()
 
     def exit_initialization_mode(self):
-        self._refuse_in_state("fmi2ExitInitializationMode")
+        self._require_state("fmi2ExitInitializationMode", "Initialization Mode")
         self._in_initialization = False
         if not self._model_ready or self._parameters_changed:  # else built in Initialization Mode
             message = self._initialize()
@@ -150,6 +150,10 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
         """Refuse `call` where the native layer's state check does: in state Error (a failed
         initialisation) and after fmi2Terminate, every call but a read, fmi2Reset and fmi2FreeInstance."""
         if self._failure is not None or self._state_after_init == "Terminated":
+            self._refuse(call)
+
+    def _require_state(self, call: str, state: str) -> None:
+        if self._state() != state:  # e.g. a second initialisation: the native layer's check
             self._refuse(call)
 
     def _refuse(self, call: str) -> None:

@@ -131,6 +131,20 @@ def test_fmus_of_another_build_are_refused(fmu_dir, tmp_path):
 
 
 @pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
+def test_a_second_initialisation_is_refused_in_both_flavours(fmu_dir, native_fmu_dir, flavour):
+    prefix = "[ERROR] OrthoglidePlant 'plant': "
+    with _initialized(fmu_dir if flavour == "pythonfmu" else native_fmu_dir, "OrthoglidePlant", "plant") as comp:
+        calls = {"fmi2SetupExperiment": lambda: comp._slave.setupExperiment(None, 0.0),
+                 "fmi2EnterInitializationMode": comp._slave.enterInitializationMode,
+                 "fmi2ExitInitializationMode": comp._slave.exitInitializationMode}
+        for call in calls.values():
+            with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+                call()
+        assert comp.log[-3:] == [f"{prefix}{name} is not allowed in state Step Mode" for name in calls], comp.log
+        assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
+
+
+@pytest.mark.parametrize("flavour", ["pythonfmu", "native"])
 def test_terminate_is_refused_where_the_native_state_machine_refuses_it(fmu_dir, native_fmu_dir, flavour):
     folder = fmu_dir if flavour == "pythonfmu" else native_fmu_dir
     prefix = "[ERROR] OrthoglidePlant 'plant': "
