@@ -58,8 +58,7 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._failure: Optional[str] = None
-        self._state_after_init: Optional[str] = None  # the native layer's name: Step Mode, Terminated
-        self._in_initialization = False
+        self._state = "Instantiated"  # the native layer's name of the FMI state this instance is in
         self._parameters_changed = False
         self._model_ready = False
         self.description = self.DESCRIPTION
@@ -118,58 +117,49 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
         # a parameter set in Initialization Mode (ecos applies its parameter set there) rebuilds it
         # before the next read. A failure is reported by exit_initialization_mode.
         self._require_state("fmi2EnterInitializationMode", "Instantiated")
-        self._in_initialization = True
+        self._state = "Initialization Mode"
         self._initialize()
 
     def exit_initialization_mode(self):
         self._require_state("fmi2ExitInitializationMode", "Initialization Mode")
-        self._in_initialization = False
         if not self._model_ready or self._parameters_changed:  # else built in Initialization Mode
             message = self._initialize()
             if message:
-                self._failure = message
+                self._failure, self._state = message, _FAILED
                 raise CallRefused(message)  # fmi2Error, the message logged once (the native twin's)
-        self._state_after_init = "Step Mode"
+        self._state = "Step Mode"
         self._real_setters = {vr: setter for vr, setter in self._real_setters.items()
                               if vr not in self._fixed_vrs}  # fixed from now on: refused
 
     def terminate(self):
-        if self._state() not in ("Step Mode", _FAILED):
+        if self._state not in ("Step Mode", _FAILED):
             self._refuse("fmi2Terminate")
-        self._state_after_init = "Terminated"
-
-    def _state(self) -> str:
-        """The name the native layer gives the state this instance is in."""
-        if self._state_after_init == "Terminated":
-            return "Terminated"
-        if self._failure is not None:
-            return _FAILED
-        return self._state_after_init or ("Initialization Mode" if self._in_initialization else "Instantiated")
+        self._state = "Terminated"
 
     def _refuse_in_state(self, call: str) -> None:
         """Refuse `call` where the native layer's state check does: in state Error (a failed
         initialisation) and after fmi2Terminate, every call but a read, fmi2Reset and fmi2FreeInstance."""
-        if self._failure is not None or self._state_after_init == "Terminated":
+        if self._state in (_FAILED, "Terminated"):
             self._refuse(call)
 
     def _require_state(self, call: str, state: str) -> None:
-        if self._state() != state:  # e.g. a second initialisation: the native layer's check
+        if self._state != state:  # e.g. a second initialisation: the native layer's check
             self._refuse(call)
 
     def _refuse(self, call: str) -> None:
         raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': {call} is not allowed in "
-                          f"state {self._state()}")
+                          f"state {self._state}")
 
     def _parameter_setter(self, name: str, fixed: bool) -> Callable[[Any], None]:
         def setter(value):
-            if fixed and self._state_after_init is not None:
+            if fixed and self._state not in ("Instantiated", "Initialization Mode"):
                 raise ParameterFixed(name)
             setattr(self, name, value)
             self._parameters_changed = True
         return setter
 
     def _refresh_in_initialization(self) -> None:
-        if self._in_initialization and self._parameters_changed:
+        if self._state == "Initialization Mode" and self._parameters_changed:
             self._parameters_changed = False
             self._initialize()
 
@@ -191,9 +181,9 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
         return message
 
     def do_step(self, current_time: float, step_size: float) -> bool:
-        if self._failure is not None and self._state_after_init != "Terminated":
+        if self._state == _FAILED:
             raise CallRefused(f"cannot step: {self._failure}")  # fmi2Error, as the native twin
-        if self._state() != "Step Mode":
+        if self._state != "Step Mode":
             self._refuse("fmi2DoStep")
         if not (math.isfinite(step_size) and step_size > 0.0):  # the native layer's check, message, fmi2Error
             raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': communication step size "

@@ -22,7 +22,7 @@ __all__ = ["VariableAccess"]
 class VariableAccess:
     """Mixin of the fmi2Get/Set callbacks (before ``Fmi2Slave`` in the class's bases). It uses the
     slave's ``vars``, ``_real_getters``/``_real_setters`` (the hot path of Reals), ``_fixed_vrs``,
-    ``_output_of``, ``_state_after_init`` and ``_refuse_in_state``."""
+    ``_output_of``, ``_state`` (the FMI state's name) and ``_refuse_in_state``."""
 
     def _refusal(self, call: str, vrs, err: Exception) -> str:
         names = [self.vars[vr].name if vr in self.vars else f"#{vr}" for vr in vrs]
@@ -42,7 +42,7 @@ class VariableAccess:
 
     def _fixed_refusal(self, call: str, name: str) -> str:
         return (f"{self.__class__.__name__} '{self.instance_name}': {call}: {name} cannot be set in state "
-                f"{self._state_after_init} (a fixed parameter is set before initialisation)")  # the native text
+                f"{self._state} (a fixed parameter is set before initialisation)")  # the native text
 
     def _read(self, call: str, function, vrs) -> list:
         try:
@@ -63,7 +63,7 @@ class VariableAccess:
         if variable is not None and variable.causality in (Fmi2Causality.output, Fmi2Causality.local):
             raise CallRefused(f"{self.__class__.__name__} '{self.instance_name}': fmi2SetReal: {variable.name} is "
                               "an output and cannot be set")  # the native layer's text
-        if bad in self._fixed_vrs and self._state_after_init is not None:
+        if bad in self._fixed_vrs:  # out of the table only once initialised
             raise CallRefused(self._fixed_refusal("fmi2SetReal", variable.name))
         raise KeyError(bad)  # another variable type, or no such reference: the generic refusal
 
@@ -88,7 +88,7 @@ class VariableAccess:
     # with fmi2Error and logs after the messages logged before it (the model's reason, if any), as
     # the native twin logs them.
     def get_real(self, vrs):
-        if self._in_initialization:
+        if self._state == "Initialization Mode":
             self._refresh_in_initialization()
         values = self._read("fmi2GetReal", self._fast_get_real, vrs)
         if not math.isfinite(sum(values)):  # one test on the hot path; a sum can also overflow
