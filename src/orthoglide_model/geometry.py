@@ -123,12 +123,7 @@ def check_pose(p: Sequence[float], params: RobotParameters, name: str = "p") -> 
         Name of the position in the message.
     """
     ws = params.workspace
-    for axis, value in zip("xyz", p):
-        if not (math.isfinite(value) and ws.cube_min <= value <= ws.cube_max):
-            raise WorkspaceError(
-                f"{name}_{axis} = {value!r} m is outside the workspace cube "
-                f"[{ws.cube_min}, {ws.cube_max}] m"
-            )
+    _check_within(p, name, "xyz", "workspace cube", ws.cube_min, ws.cube_max)
 
 
 def check_joints(q: Sequence[float], params: RobotParameters, name: str = "q") -> None:
@@ -144,8 +139,12 @@ def check_joints(q: Sequence[float], params: RobotParameters, name: str = "q") -
         Name of the positions in the message.
     """
     ws = params.workspace
-    for i, value in enumerate(q, start=1):
-        if not (math.isfinite(value) and ws.joint_min <= value <= ws.joint_max):
-            raise WorkspaceError(
-                f"{name}_{i} = {value!r} m is outside the joint range [{ws.joint_min}, {ws.joint_max}] m"
-            )
+    _check_within(q, name, (1, 2, 3), "joint range", ws.joint_min, ws.joint_max)
+
+
+def _check_within(values: Sequence[float], name: str, suffixes, what: str, low: float, high: float) -> None:
+    """Raise WorkspaceError at the first value [m] that is not finite or outside [low, high],
+    naming it ``<name>_<suffix>``."""
+    for suffix, value in zip(suffixes, values):
+        if not (math.isfinite(value) and low <= value <= high):
+            raise WorkspaceError(f"{name}_{suffix} = {value!r} m is outside the {what} [{low}, {high}] m")
