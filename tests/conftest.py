@@ -16,6 +16,7 @@ FMU_DIR = ROOT / "fmus"
 def _build_is_current() -> bool:
     from orthoglide.build import FMU_SOURCES, build_hash
     from native_fmus.ls_ref import references_hash
+    from orthoglide.environment import lock_sha256
 
     manifest = FMU_DIR / "manifest.json"
     if not manifest.exists():
@@ -24,6 +25,8 @@ def _build_is_current() -> bool:
     if data.get("build_hash") != build_hash():  # packages, FMU scripts, loader patch and shim, build code
         return False
     if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
+        return False
+    if data.get("lock", {}).get("sha256") != lock_sha256():  # made in another environment than the lock's
         return False
     return all((FMU_DIR / f"{s.model_identifier}.fmu").exists() for s in FMU_SOURCES)
 

@@ -13,11 +13,9 @@ from __future__ import annotations
 
 import hashlib
 import json
-import platform
 import shutil
 import tempfile
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -29,6 +27,7 @@ from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_has
 from fmu_support.loader import PATCH, SDIST, LoaderError, install_loader, loader_library, supported
 from fmu_support.loader.shim import SOURCE as SHIM_SOURCE
 from native_fmus.ls_ref import add_ls_ref, references_hash
+from .environment import installed_versions, lock_record
 from .errors import BuildError
 
 __all__ = ["FmuSource", "FMU_SOURCES", "build_fmus", "build_hash", "BuildError", "SRC_ROOT"]
@@ -92,14 +91,7 @@ def write_rst_designs(controller: str, folder: Path) -> Path:
 
 
 def _versions() -> dict[str, str]:
-    names = ("pythonfmu", "fmpy", "numpy", "scipy", "control", "cvxpy", "clarabel")
-    versions = {"python": platform.python_version()}
-    for name in names:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = "not installed"
-    return versions
+    return installed_versions()  # the packages that can move an FMU's numbers or bytes (RECORDED)
 
 
 def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
@@ -124,7 +116,7 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
     packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
     digest = source_hash(packages)
     manifest = {"source_hash": digest, "build_hash": build_hash(), "references_hash": references_hash(),
-                "versions": _versions(), "fmus": {}}
+                "versions": _versions(), "lock": lock_record(), "fmus": {}}
     try:  # pythonfmu's loader compiled from its sources with our fixes, and its shim (fmu_support.loader)
         loader = loader_library(progress) if supported()[0] else None
     except LoaderError as err:

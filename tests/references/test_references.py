@@ -8,6 +8,7 @@ remakes the same bytes."""
 from __future__ import annotations
 
 import csv
+import json
 import shutil
 import zipfile
 from pathlib import Path
@@ -21,6 +22,7 @@ from fmpy.validation import validate_fmu
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from native_fmus.ls_ref import LS_NAMESPACE, LS_REF_FOLDER, MANIFEST_PATH
 from orthoglide.cli.app import main
+from orthoglide.environment import lock_sha256, locked_versions
 from orthoglide.references import (CLOSED_LOOP, MODEL_REFERENCES, REFERENCES_ROOT, check_model, embedded_references,
                                    model_reference)
 from orthoglide.references.closed_loop import CLOSED_LOOP_FOLDER, run_closed_loop, run_container
@@ -134,8 +136,6 @@ def test_the_export_fmu_closed_loop_reproduces_the_ordered_reference(native_fmi3
 
 
 def test_the_closed_loop_references_record_the_scenario_and_its_uncertainty():
-    import json
-
     from orthoglide.simulation.scenarios import PAPER_UNCERTAINTY
 
     for entry in CLOSED_LOOP:
@@ -181,6 +181,11 @@ def test_an_update_remakes_the_same_bytes_and_reports_what_moved(fmu_dir, tmp_pa
     assert "unchanged  " + str(copy / "TrajectoryGenerator" / "TrajectoryGenerator_out.csv") in out
     assert "changed    " + str(copy / "CtcController" / "CtcController_driven_out.csv") in out
     assert "'force_1' differs by 0.5 at t = 0.025 s" in out  # the review: what the update moved
+    assert "new        " + str(copy / "environment.json") in out
+    environment = json.loads((copy / "environment.json").read_text())  # what the update ran in
+    assert sorted(environment["references"]) == ["CtcController", "TrajectoryGenerator"]
+    assert environment["lock"] == {"file": "requirements/lock.txt", "sha256": lock_sha256(), "off_lock": {}}
+    assert environment["versions"]["cvxpy"] == locked_versions()["cvxpy"] and environment["numpy_simd"]["baseline"]
     for model in ("CtcController", "TrajectoryGenerator"):
         for name in model_reference(model).files():
             assert (copy / model / name).read_bytes() == (REFERENCES_ROOT / model / name).read_bytes(), name

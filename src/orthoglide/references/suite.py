@@ -6,22 +6,30 @@ flavour that is built: ``<fmus>/`` (pythonfmu, FMI 2.0), ``<fmus>/native`` (FMI 
 ``<fmus>/native-fmi3`` (FMI 3.0), plus the ``export-fmu`` closed-loop FMU made from the FMI 3.0 ones.
 An update writes the new files only once all of them were made (a failed run leaves references/ as
 it was) and reports, file by file, how much each moved: that difference is what a reviewer reads.
+It also writes ``environment.json``: the environment the update ran in (the lock's SHA-256, the
+versions of :data:`orthoglide.environment.RECORDED`, numpy's SIMD dispatch, the machine) and the
+references it remade.
 """
 
 from __future__ import annotations
 
+import json
+import platform
 import shutil
 import tempfile
 from pathlib import Path
 from typing import Callable, Iterable
 
+from ..environment import installed_versions, lock_record, numpy_simd
 from .alone import Difference, check_model, compare_csv, write_model_references
 from .closed_loop import CLOSED_LOOP_FOLDER, check_closed_loop, check_container, write_closed_loop_reference
 from .experiments import CLOSED_LOOP, MODEL_REFERENCES
 
-__all__ = ["FLAVOURS", "reference_names", "update_references", "check_references"]
+__all__ = ["FLAVOURS", "ENVIRONMENT_FILE", "reference_names", "environment_sidecar", "update_references",
+           "check_references"]
 
 FLAVOURS = {"python": ".", "native": "native", "native-fmi3": "native-fmi3"}  # flavour -> folder under <fmus>
+ENVIRONMENT_FILE = "environment.json"  # under references/: what the last update ran in
 
 
 def reference_names() -> list[str]:
@@ -37,6 +45,14 @@ def _selected(only: Iterable[str] | None):
     models = [m for m in MODEL_REFERENCES if wanted is None or m.model_identifier in wanted]
     loops = [c for c in CLOSED_LOOP if wanted is None or c.name in wanted]
     return models, loops
+
+
+def environment_sidecar(names: list[str]) -> dict:
+    """What an update of the references ``names`` ran in: the lock, the recorded package versions,
+    numpy's SIMD dispatch and the machine."""
+    return {"made_with": "orthoglide references --update (the pythonfmu FMUs)", "references": names,
+            "lock": lock_record(), "versions": installed_versions(), "numpy_simd": numpy_simd(),
+            "machine": f"{platform.machine()} {platform.system()}"}
 
 
 def _require(path: Path) -> Path:
@@ -72,6 +88,10 @@ def update_references(fmu_dir: Path, root: Path, only: Iterable[str] | None = No
         for entry in loops:
             staged += [(p, root / CLOSED_LOOP_FOLDER / p.name)
                        for p in write_closed_loop_reference(entry, fmu_dir, Path(tmp) / CLOSED_LOOP_FOLDER)]
+        names = [m.model_identifier for m in models] + [c.name for c in loops]
+        meta = Path(tmp) / ENVIRONMENT_FILE
+        meta.write_text(json.dumps(environment_sidecar(names), indent=2, sort_keys=True) + "\n")
+        staged.append((meta, root / ENVIRONMENT_FILE))
         for new, old in staged:
             progress(_review(new, old))
         for new, old in staged:
