@@ -31,17 +31,35 @@ def _canonical(name: str) -> str:
 
 
 def locked_versions(path: Path | str = LOCK_FILE) -> dict[str, str]:
-    """Package name (canonical: lower case, ``-``) -> exact version, for every pin of the lock ``path``."""
+    """Package name (canonical: lower case, ``-``) -> exact version, for every pin of a lock.
+
+    Parameters
+    ----------
+    path : path
+        The lock file (default: ``requirements/lock.txt``).
+    """
     return {_canonical(name): version for name, version in _PIN.findall(Path(path).read_text(encoding="utf-8"))}
 
 
 def lock_sha256(path: Path | str = LOCK_FILE) -> str:
-    """SHA-256 (hex) of the lock file ``path``, as ``sha256sum`` prints it."""
+    """SHA-256 (hex) of a lock file, as ``sha256sum`` prints it.
+
+    Parameters
+    ----------
+    path : path
+        The lock file (default: ``requirements/lock.txt``).
+    """
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def installed_versions(names: tuple[str, ...] = RECORDED) -> dict[str, str]:
-    """Name -> installed version (``not installed`` if absent) of each package of ``names``, and ``python``."""
+    """Name -> installed version (``not installed`` if absent) of each package, and ``python``.
+
+    Parameters
+    ----------
+    names : tuple of str
+        Distribution names (default: :data:`RECORDED`).
+    """
     versions = {"python": platform.python_version()}
     for name in names:
         try:
@@ -54,7 +72,15 @@ def installed_versions(names: tuple[str, ...] = RECORDED) -> dict[str, str]:
 def lock_record(names: tuple[str, ...] = RECORDED, path: Path | str = LOCK_FILE) -> dict:
     """The lock a build or a reference was made with: the file, its SHA-256, and every package of
     ``names`` whose installed version is not the locked one (``{name: {"installed", "locked"}}``;
-    empty in ``make venv``'s environment)."""
+    empty in ``make venv``'s environment).
+
+    Parameters
+    ----------
+    names : tuple of str
+        Distribution names to compare with the lock (default: :data:`RECORDED`).
+    path : path
+        The lock file (default: ``requirements/lock.txt``).
+    """
     path = Path(path)
     if not path.is_file():
         return {"file": path.name, "sha256": "no lock file", "off_lock": {}}
@@ -78,8 +104,14 @@ def numpy_simd() -> dict[str, list[str]]:
 
 
 def moved(old: dict[str, str], new: dict[str, str]) -> list[str]:
-    """One line per package whose pin differs between the locks ``old`` and ``new`` (name -> version):
-    ``name old -> new``, ``name new (added)`` or ``name old (removed)``, sorted by name."""
+    """One line per package whose pin differs between two locks: ``name old -> new``,
+    ``name new (added)`` or ``name old (removed)``, sorted by name.
+
+    Parameters
+    ----------
+    old, new : dict of str to str
+        Package name -> version of each lock (:func:`locked_versions`).
+    """
     lines = []
     for name in sorted(set(old) | set(new)):
         if name not in new:
