@@ -15,7 +15,7 @@ COMPILE    = $(LOCK_VENV)/bin/pip-compile --quiet --generate-hashes --allow-unsa
 # the check that every built-in design is what the committed one says, run after an upgrade
 DESIGN_CHECK ?= tests/control
 
-.PHONY: all venv fmus system-deps test test-baseline-cpu reproduce references lock upgrade lock-tool clean
+.PHONY: all venv fmus system-deps test test-baseline-cpu reproduce references designs lock upgrade lock-tool clean
 
 all: fmus
 
@@ -57,6 +57,12 @@ test-baseline-cpu: system-deps venv
 references: fmus
 	$(CLI) references --update --fmus fmus
 	$(CLI) build --out fmus
+
+# re-solve the six built-in designs (orthoglide_control/builtin_designs/), print how each coefficient,
+# pole and margin moved, write them; then `make references` shows what they change in the results.
+# Only on purpose (a new solver, a changed default): the build never solves a design.
+designs: venv
+	$(CLI) design --update-builtins
 
 reproduce: fmus
 	$(CLI) campaign paper --out results/paper --jobs $(JOBS) --fmus fmus

@@ -78,14 +78,16 @@ def _build_inputs(src_root: Path) -> list[Path]:
 def write_rst_designs(controller: str, folder: Path) -> Path:
     """Write ``rst_designs/<controller>_delay<d>.json`` for every supported loop delay.
 
-    Each design is checked stable on its own delay by :func:`orthoglide_control.designs.design`.
+    The designs are the committed built-in ones (:mod:`orthoglide_control.builtin`): the build
+    never solves a design, so the FMUs do not depend on the CPU or the solver of the build machine.
     """
-    from orthoglide_control.designs import LOOP_DELAYS, design
+    from orthoglide_control.builtin import builtin_design
+    from orthoglide_control.designs import LOOP_DELAYS
 
     target = folder / "rst_designs"
     target.mkdir(parents=True, exist_ok=True)
     for delay in LOOP_DELAYS:
-        rst = design(controller, loop_delay_steps=delay)
+        rst = builtin_design(controller, loop_delay_steps=delay)
         (target / f"{controller}_delay{delay}.json").write_text(rst.to_json())
     return target
 

@@ -2,7 +2,7 @@
 
 Only :mod:`orthoglide_control.rst` (standard library only) is imported eagerly, because the
 controller FMUs import this package at run time. The design modules (``ctc``, ``gpc``,
-``youla``, ``analysis``, ``frequency``, ``templates``, ``designs``) are imported on first attribute
+``youla``, ``analysis``, ``frequency``, ``templates``, ``designs``, ``builtin``...) are imported on first attribute
 access.
 """
 
@@ -10,10 +10,12 @@ from importlib import import_module
 
 from .rst import RstController, RstFilter
 
-__all__ = ["RstController", "RstFilter", "ctc", "gpc", "youla", "analysis", "frequency", "templates",
+__all__ = ["RstController", "RstFilter", "ctc", "gpc", "youla", "analysis", "frequency", "templates", "builtin",
+           "builtin_solve", "design_drift",
            "designs"]
 
-_LAZY = {"ctc", "gpc", "youla", "analysis", "frequency", "templates", "designs"}
+_LAZY = {"ctc", "gpc", "youla", "analysis", "frequency", "templates", "designs", "builtin", "builtin_solve",
+         "design_drift"}
 
 
 def __getattr__(name):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["UnstableDesignError", "YoulaDesignError"]
+__all__ = ["UnstableDesignError", "YoulaDesignError", "BuiltinDesignError"]
 
 
 class UnstableDesignError(OrthoglideError, ValueError):
@@ -16,3 +16,7 @@ class UnstableDesignError(OrthoglideError, ValueError):
 
 class YoulaDesignError(OrthoglideError, ValueError):
     """The robustification problem is infeasible or the solver failed."""
+
+
+class BuiltinDesignError(OrthoglideError, ValueError):
+    """A committed built-in design file is missing, damaged, or stale against today's defaults."""

@@ -59,3 +59,24 @@ def test_bad_options_exit_2(capsys, argv, word):
         parser().parse_args(argv)
     assert exc.value.code == 2
     assert word in capsys.readouterr().err
+
+
+def test_without_tuning_options_the_committed_design_is_shown(capsys):
+    from orthoglide_control.builtin import builtin_design
+
+    args = parser().parse_args(["design", "rgpc", "--json"])
+    assert run_design(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    committed = builtin_design("rgpc")
+    assert tuple(data["R"]) == committed.R and tuple(data["T"]) == committed.T
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["design", "--update-builtins", "gpc"], "takes no controller"),
+    (["design", "--update-builtins", "--N2", "12"], "takes no controller, tuning option"),
+    (["design"], "the controller (ctc, gpc or rgpc) is required"),
+])
+def test_update_builtins_misuse_exits_2(capsys, argv, word):
+    args = parser().parse_args(argv)
+    assert run_design(args) == 2
+    assert word in capsys.readouterr().err

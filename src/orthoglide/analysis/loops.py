@@ -40,10 +40,10 @@ _MM = {"ctc": "C0", "gpc": "C1", "rgpc": "C2"}
 
 
 def loop_designs(loop_delay_steps: int = 0) -> dict:
-    """The default designs (controller -> RstController) for ``loop_delay_steps``."""
-    from orthoglide_control.designs import design
+    """The built-in designs (controller -> RstController) for ``loop_delay_steps``."""
+    from orthoglide_control.builtin import builtin_design
 
-    return {c: design(c, loop_delay_steps) for c in LOOP_CONTROLLERS}
+    return {c: builtin_design(c, loop_delay_steps) for c in LOOP_CONTROLLERS}
 
 
 def loop_table(designs: Mapping) -> pd.DataFrame:

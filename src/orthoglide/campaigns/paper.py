@@ -112,6 +112,7 @@ def _load_jobs(fmu_dir: str) -> list[RunJob]:
 
 def write_tradeoff_designs(folder: Path) -> dict[str, str | None]:
     """Design every RGPC trade-off setting; label -> JSON path, or None with the reason logged."""
+    from orthoglide_control.builtin import builtin_design
     from orthoglide_control.designs import design
     from orthoglide_control.youla import YoulaDesignError
 
@@ -119,8 +120,9 @@ def write_tradeoff_designs(folder: Path) -> dict[str, str | None]:
     paths: dict[str, str | None] = {}
     reasons = {}
     for i, (label, overrides) in enumerate(TRADEOFF_SETTINGS.items()):
-        try:
-            rst = design("rgpc", **overrides())
+        settings = overrides()
+        try:  # the default setting is the committed built-in design, the others are solved here
+            rst = design("rgpc", **settings) if settings else builtin_design("rgpc")
         except YoulaDesignError as err:
             paths[label], reasons[label] = None, str(err)
             continue

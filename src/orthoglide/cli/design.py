@@ -56,7 +56,11 @@ def add_design_parser(subparsers) -> argparse.ArgumentParser:
     """Register the ``design`` sub-command on an argparse ``subparsers`` object."""
     p = subparsers.add_parser("design", help="design an RST outer loop (CTC, GPC, RGPC) and check it",
                               description=__doc__.splitlines()[0])
-    p.add_argument("controller", choices=("ctc", "gpc", "rgpc"), help="design method")
+    p.add_argument("controller", nargs="?", choices=("ctc", "gpc", "rgpc"),
+                   help="design method; without tuning options the committed built-in design is shown")
+    p.add_argument("--update-builtins", action="store_true",
+                   help="re-solve the six built-in designs (every controller, both delays), print how each "
+                        "coefficient, pole and margin moved, and write them (make designs; on purpose only)")
     p.add_argument("--loop-delay-steps", type=int, choices=(0, 1), default=0,
                    help="extra loop delay of the host [samples] (1 for a Jacobi master); default 0")
     p.add_argument("--json", action="store_true", help="write the design as JSON instead of a summary")
@@ -134,13 +138,41 @@ def _summary(rst, ana) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _update_builtins(args) -> int:
+    from orthoglide_control.builtin_solve import update_builtins
+
+    tuning = [opt for opt in (*_OPTION_KEYS, "weight_num", "weight_den") if getattr(args, opt, None) is not None]
+    if args.controller is not None or tuning or args.json or args.out:
+        print("design: error: --update-builtins takes no controller, tuning option, --json or --out "
+              "(it re-solves all six built-in designs)", file=sys.stderr)
+        return 2
+    update_builtins()
+    return 0
+
+
+def _design(args):
+    """The committed built-in design without tuning options, else a design solved now."""
+    from orthoglide_control.builtin import builtin_design
+    from orthoglide_control.designs import design
+
+    overrides = _overrides(args)
+    if overrides:
+        return design(args.controller, args.loop_delay_steps, **overrides)
+    return builtin_design(args.controller, args.loop_delay_steps)
+
+
 def run_design(args) -> int:
     """Build the design selected by ``args``, print a summary or JSON; returns an exit code."""
     from orthoglide_control.analysis import UnstableDesignError, analyse
-    from orthoglide_control.designs import design
     from orthoglide_control.youla import YoulaDesignError
+    if args.update_builtins:
+        return _update_builtins(args)
+    if args.controller is None:
+        print("design: error: the controller (ctc, gpc or rgpc) is required, unless --update-builtins",
+              file=sys.stderr)
+        return 2
     try:
-        rst = design(args.controller, args.loop_delay_steps, **_overrides(args))
+        rst = _design(args)
     except (UnstableDesignError, YoulaDesignError) as exc:  # the settings are valid, the design is not
         print(f"design {args.controller}: error: {exc}", file=sys.stderr)
         return 1

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from orthoglide_control.computed_torque import ComputedTorqueController
-from orthoglide_control.designs import design
+from orthoglide_control.builtin import builtin_design
 from orthoglide_model import PlantSimulator, RobotParameters, igm
 
 from .scenarios import PAPER_UNCERTAINTY, SAMPLE_TIME, Scenario, reference_trajectory
@@ -36,7 +36,7 @@ def direct_loop(scenario: Scenario, stop: float, delay: int = 0, rst=None) -> tu
     plant = PlantSimulator(true_parameters(scenario, nominal), traj.start_point,
                            position_noise_variance=scenario.noise_variance, seed=scenario.seed)
     preview = scenario.preview_steps
-    rst = rst if rst is not None else design(scenario.controller, loop_delay_steps=delay)
+    rst = rst if rst is not None else builtin_design(scenario.controller, loop_delay_steps=delay)
     ctrl = ComputedTorqueController(rst, nominal, preview)
     steps = round(stop / SAMPLE_TIME)
     previous = None
