@@ -52,7 +52,8 @@ class Drift:
     name : str
         What exactly was compared (``"R"``, ``"poles"``, ``"y/d inside"``...).
     deviation : float
-        The largest deviation found, in the quantity's unit (inf: not comparable, e.g. other counts).
+        The largest deviation found [1] (relative) or [deg] (phase margin), as the module docstring
+        says per quantity; inf: not comparable (e.g. other counts).
     detail : str
         Where it is largest, with both values.
     """
