@@ -13,7 +13,7 @@ LOCK_VENV := .venv-lock
 COMPILE    = $(LOCK_VENV)/bin/pip-compile --quiet --generate-hashes --allow-unsafe --strip-extras \
              --no-emit-index-url --no-emit-find-links
 # the check that every built-in design is what the committed one says, run after an upgrade
-DESIGN_CHECK ?= tests/control
+DESIGN_CHECK ?= tests/control/test_builtin_designs.py
 
 .PHONY: all venv fmus system-deps test test-baseline-cpu reproduce references designs lock upgrade lock-tool clean
 
