@@ -375,8 +375,7 @@ static int parameters_in_range(Instance *inst)
     return 1;
 }
 
-/* Check the parameters and build the model; the reason of a failure stays in inst->failure. */
-static int build(Instance *inst)
+int instance_build(Instance *inst)
 {
     inst->failure[0] = '\0';
     inst->parameters_changed = 0;
@@ -391,7 +390,7 @@ static int build(Instance *inst)
 void refresh_outputs(Instance *inst)
 {
     if (inst->state == STATE_INITIALIZATION && inst->parameters_changed) {
-        build(inst);
+        instance_build(inst);
     }
     if (inst->outputs_stale && inst->built &&
         (inst->state == STATE_INITIALIZATION || inst->state == STATE_STEP_MODE)) {
@@ -405,7 +404,7 @@ void instance_enter_initialization(Instance *inst)
     inst->state = STATE_INITIALIZATION;
     inst->time = inst->start_time;
     /* build now, so that outputs read in Initialization Mode are the initial values */
-    build(inst);
+    instance_build(inst);
 }
 
 int instance_exit_initialization(Instance *inst, const char *function)
@@ -414,7 +413,7 @@ int instance_exit_initialization(Instance *inst, const char *function)
         return 0;
     }
     if (!inst->built || inst->parameters_changed) {
-        build(inst);
+        instance_build(inst);
     }
     if (!inst->built) {
         inst->state = STATE_FAILED;

@@ -137,6 +137,9 @@ int set_debug_logging(Instance *inst, const char *function, int logging_on, size
  * if not finite or stop < start); the time of the instance starts there. */
 int set_experiment(Instance *inst, const char *function, double start_time, int stop_time_defined, double stop_time);
 
+/* Check the parameters and build the model (model_initialize); 0 with the reason in inst->failure. */
+int instance_build(Instance *inst);
+
 /* Enter Initialization Mode at inst->start_time and build the model (a failure is reported when
  * initialisation ends: parameters may still change). */
 void instance_enter_initialization(Instance *inst);

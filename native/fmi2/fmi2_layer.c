@@ -20,6 +20,7 @@
 
 #include "fmi2Functions.h"
 #include "fmi_instance.h"
+#include "fmu_state.h"
 
 /* An fmi2Component: the shared instance and what only FMI 2 has. */
 typedef struct {
@@ -531,6 +532,123 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     return fmi2Discard;
 }
 
+/* ---- FMU state (native/common/fmu_state.c, docs/fmu-state.md) -------------------------------- */
+
+/* A state is its serialized blob: get serializes, set deserializes; allowed in every state. */
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    Instance *inst = instance_of(c);
+    FmuState *state;
+    if (inst == NULL) {
+        return fmi2Error;
+    }
+    if (FMUstate == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi2GetFMUstate called with a NULL FMUstate pointer", MODEL_NAME,
+                      inst->name);
+        return fmi2Error;
+    }
+    if (*FMUstate != NULL && !state_is_ours(inst, "fmi2GetFMUstate", *FMUstate)) {
+        return fmi2Error;
+    }
+    state = state_capture(inst, "fmi2GetFMUstate");
+    if (state == NULL) {
+        return fmi2Error;
+    }
+    state_free((FmuState *)*FMUstate); /* a previous state given back to be overwritten */
+    *FMUstate = state;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+{
+    Instance *inst = instance_of(c);
+    if (inst == NULL || !state_is_ours(inst, "fmi2SetFMUstate", FMUstate) ||
+        !state_restore(inst, "fmi2SetFMUstate", (const FmuState *)FMUstate)) {
+        return fmi2Error;
+    }
+    ((Fmi2Instance *)inst)->step_refused = 0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    Instance *inst = instance_of(c);
+    if (inst == NULL) {
+        return fmi2Error;
+    }
+    if (FMUstate == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi2FreeFMUstate called with a NULL FMUstate pointer",
+                      MODEL_NAME, inst->name);
+        return fmi2Error;
+    }
+    if (*FMUstate == NULL) {
+        return fmi2OK;
+    }
+    if (!state_is_ours(inst, "fmi2FreeFMUstate", *FMUstate)) {
+        return fmi2Error;
+    }
+    state_free((FmuState *)*FMUstate);
+    *FMUstate = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+{
+    Instance *inst = instance_of(c);
+    if (inst == NULL || !state_is_ours(inst, "fmi2SerializedFMUstateSize", FMUstate)) {
+        return fmi2Error;
+    }
+    if (size == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi2SerializedFMUstateSize called with a NULL size pointer",
+                      MODEL_NAME, inst->name);
+        return fmi2Error;
+    }
+    *size = ((const FmuState *)FMUstate)->size;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
+{
+    Instance *inst = instance_of(c);
+    const FmuState *state = (const FmuState *)FMUstate;
+    if (inst == NULL || !state_is_ours(inst, "fmi2SerializeFMUstate", FMUstate)) {
+        return fmi2Error;
+    }
+    if (serializedState == NULL || size < state->size) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi2SerializeFMUstate needs an array of %u bytes, got %s of %u",
+                      MODEL_NAME, inst->name, (unsigned)state->size, serializedState == NULL ? "NULL" : "one",
+                      (unsigned)size);
+        return fmi2Error;
+    }
+    memcpy(serializedState, state->bytes, state->size);
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate)
+{
+    Instance *inst = instance_of(c);
+    FmuState *state;
+    if (inst == NULL) {
+        return fmi2Error;
+    }
+    if (FMUstate == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi2DeSerializeFMUstate called with a NULL FMUstate pointer",
+                      MODEL_NAME, inst->name);
+        return fmi2Error;
+    }
+    if (*FMUstate != NULL && !state_is_ours(inst, "fmi2DeSerializeFMUstate", *FMUstate)) {
+        return fmi2Error;
+    }
+    state = state_from_bytes(inst, "fmi2DeSerializeFMUstate", (const unsigned char *)serializedState, size);
+    if (state == NULL) {
+        return fmi2Error;
+    }
+    state_free((FmuState *)*FMUstate);
+    *FMUstate = state;
+    return fmi2OK;
+}
+
 /* ---- capabilities this FMU does not have (declared false in its modelDescription) ----------- */
 
 static fmi2Status unsupported(fmi2Component c, const char *function)
@@ -548,37 +666,6 @@ static fmi2Status unsupported(fmi2Component c, const char *function)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #endif
-
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{
-    return unsupported(c, "fmi2GetFMUstate");
-}
-
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
-{
-    return unsupported(c, "fmi2SetFMUstate");
-}
-
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{
-    return unsupported(c, "fmi2FreeFMUstate");
-}
-
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
-{
-    return unsupported(c, "fmi2SerializedFMUstateSize");
-}
-
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
-{
-    return unsupported(c, "fmi2SerializeFMUstate");
-}
-
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
-                                   fmi2FMUstate *FMUstate)
-{
-    return unsupported(c, "fmi2DeSerializeFMUstate");
-}
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,

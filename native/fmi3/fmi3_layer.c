@@ -39,6 +39,7 @@
 #pragma clang diagnostic pop
 #endif
 #include "fmi_instance.h"
+#include "fmu_state.h"
 
 /* the independent variable `time` [s], after the model's own variables */
 #define TIME_VR ((fmi3ValueReference)MODEL_N_VARIABLES)
@@ -592,6 +593,122 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     return fmi3_status(status);
 }
 
+/* ---- FMU state (native/common/fmu_state.c, docs/fmu-state.md) -------------------------------- */
+
+/* A state is its serialized blob: get serializes, set deserializes; allowed in every state. */
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
+{
+    Instance *inst = instance_of(instance);
+    FmuState *state;
+    if (inst == NULL) {
+        return fmi3Error;
+    }
+    if (FMUState == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi3GetFMUState called with a NULL FMUState pointer", MODEL_NAME,
+                      inst->name);
+        return fmi3Error;
+    }
+    if (*FMUState != NULL && !state_is_ours(inst, "fmi3GetFMUState", *FMUState)) {
+        return fmi3Error;
+    }
+    state = state_capture(inst, "fmi3GetFMUState");
+    if (state == NULL) {
+        return fmi3Error;
+    }
+    state_free((FmuState *)*FMUState); /* a previous state given back to be overwritten */
+    *FMUState = state;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
+{
+    Instance *inst = instance_of(instance);
+    if (inst == NULL || !state_is_ours(inst, "fmi3SetFMUState", FMUState) ||
+        !state_restore(inst, "fmi3SetFMUState", (const FmuState *)FMUState)) {
+        return fmi3Error;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
+{
+    Instance *inst = instance_of(instance);
+    if (inst == NULL) {
+        return fmi3Error;
+    }
+    if (FMUState == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi3FreeFMUState called with a NULL FMUState pointer",
+                      MODEL_NAME, inst->name);
+        return fmi3Error;
+    }
+    if (*FMUState == NULL) {
+        return fmi3OK;
+    }
+    if (!state_is_ours(inst, "fmi3FreeFMUState", *FMUState)) {
+        return fmi3Error;
+    }
+    state_free((FmuState *)*FMUState);
+    *FMUState = NULL;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
+{
+    Instance *inst = instance_of(instance);
+    if (inst == NULL || !state_is_ours(inst, "fmi3SerializedFMUStateSize", FMUState)) {
+        return fmi3Error;
+    }
+    if (size == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi3SerializedFMUStateSize called with a NULL size pointer",
+                      MODEL_NAME, inst->name);
+        return fmi3Error;
+    }
+    *size = ((const FmuState *)FMUState)->size;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size)
+{
+    Instance *inst = instance_of(instance);
+    const FmuState *state = (const FmuState *)FMUState;
+    if (inst == NULL || !state_is_ours(inst, "fmi3SerializeFMUState", FMUState)) {
+        return fmi3Error;
+    }
+    if (serializedState == NULL || size < state->size) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi3SerializeFMUState needs an array of %u bytes, got %s of %u",
+                      MODEL_NAME, inst->name, (unsigned)state->size, serializedState == NULL ? "NULL" : "one",
+                      (unsigned)size);
+        return fmi3Error;
+    }
+    memcpy(serializedState, state->bytes, state->size);
+    return fmi3OK;
+}
+
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+                                   fmi3FMUState *FMUState)
+{
+    Instance *inst = instance_of(instance);
+    FmuState *state;
+    if (inst == NULL) {
+        return fmi3Error;
+    }
+    if (FMUState == NULL) {
+        log_formatted(inst, MODEL_ERROR, "%s '%s': fmi3DeserializeFMUState called with a NULL FMUState pointer",
+                      MODEL_NAME, inst->name);
+        return fmi3Error;
+    }
+    if (*FMUState != NULL && !state_is_ours(inst, "fmi3DeserializeFMUState", *FMUState)) {
+        return fmi3Error;
+    }
+    state = state_from_bytes(inst, "fmi3DeserializeFMUState", (const unsigned char *)serializedState, size);
+    if (state == NULL) {
+        return fmi3Error;
+    }
+    state_free((FmuState *)*FMUState);
+    *FMUState = state;
+    return fmi3OK;
+}
+
 /* ---- capabilities this FMU does not have (declared absent in its modelDescription) ---------- */
 
 static fmi3Status unsupported(fmi3Instance instance, const char *function, const char *why)
@@ -612,7 +729,6 @@ static fmi3Status unsupported(fmi3Instance instance, const char *function, const
 
 #define NO_EVENT_MODE "co-simulation without Event Mode"
 #define NO_ME "co-simulation only, no Model Exchange"
-#define NO_STATE "canGetAndSetFMUState=\"false\""
 #define NO_DERIVATIVES "providesDirectionalDerivatives=\"false\""
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance)
@@ -662,38 +778,6 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
                                        size_t nDependencies)
 {
     return unsupported(instance, "fmi3GetVariableDependencies", "the dependencies are declared in ModelStructure");
-}
-
-fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
-{
-    return unsupported(instance, "fmi3GetFMUState", NO_STATE);
-}
-
-fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
-{
-    return unsupported(instance, "fmi3SetFMUState", NO_STATE);
-}
-
-fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
-{
-    return unsupported(instance, "fmi3FreeFMUState", NO_STATE);
-}
-
-fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
-{
-    return unsupported(instance, "fmi3SerializedFMUStateSize", NO_STATE);
-}
-
-fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
-                                 size_t size)
-{
-    return unsupported(instance, "fmi3SerializeFMUState", NO_STATE);
-}
-
-fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
-                                   fmi3FMUState *FMUState)
-{
-    return unsupported(instance, "fmi3DeserializeFMUState", NO_STATE);
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,

@@ -12,7 +12,9 @@
  *   2. model_state.h  written per model (native/<model>/): `struct ModelState { ... };`, the
  *                   model's own state (integrator state, noise generator, filters, ...). No
  *                   pointers to heap memory: the whole Model is one block the layer allocates
- *                   at instantiation, so nothing is allocated later.
+ *                   at instantiation, so nothing is allocated later. It also gives the
+ *                   accessors of the fields of its FMU state (STATE_FIELD_<name>(m), ...: the
+ *                   fields of fmu_support.state_format.LAYOUTS, docs/fmu-state.md).
  *   3. model.c (+ any helper .c)  written per model: the four functions declared under
  *                   "implemented by every model" below. Model equations only, no FMI types.
  *

@@ -6,4 +6,6 @@ struct ModelState {
     int evaluations; /* how often the outputs were written (keeps the struct non-empty) */
 };
 
+/* no fields in its FMU state (fmu_support.state_format.LAYOUTS["passthrough"]) */
+
 #endif

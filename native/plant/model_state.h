@@ -15,4 +15,14 @@ struct ModelState {
     char message[1024];    /* text of the last refusal, formatted without allocation */
 };
 
+/* The fields of its FMU state (fmu_support.state_format.LAYOUTS["plant"], generated state_layout.h):
+ * what changes after initialisation; the robot and the dynamics are rebuilt from the parameters. */
+#define STATE_FIELD_p(m) ((m)->s.p)
+#define STATE_FIELD_pd(m) ((m)->s.pd)
+#define STATE_FIELD_q(m) ((m)->s.q)
+#define STATE_FIELD_qd(m) ((m)->s.qd)
+#define STATE_FIELD_noise_state(m) ((m)->s.noise.s)
+#define STATE_FIELD_noise_spare(m) (&(m)->s.noise.spare)
+#define STATE_FIELD_noise_has_spare(m) (&(m)->s.noise.has_spare)
+
 #endif

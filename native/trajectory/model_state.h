@@ -12,4 +12,8 @@ struct ModelState {
     long index;           /* k: the outputs are those of t = k Te */
 };
 
+/* The fields of its FMU state (fmu_support.state_format.LAYOUTS["trajectory"]): the figure and the
+ * robot are rebuilt from the parameters. */
+#define STATE_FIELD_index(m) (&(m)->s.index)
+
 #endif

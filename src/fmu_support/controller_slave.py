@@ -80,6 +80,7 @@ class ControllerSlave(DescribedSlave):
     CONTROLLER: ClassVar[str] = ""
     VARIABLES = INPUTS + OUTPUTS + PARAMETERS
     FEEDTHROUGH = True
+    STATE_LAYOUT = "controller"
 
     def __init__(self, **kwargs):
         self._ctrl = None
@@ -194,3 +195,32 @@ class ControllerSlave(DescribedSlave):
         self._ctrl.commit(q, r)
         self._fresh = False
         self._cache = None
+
+    # -- FMU state (fmu_support.state_access) ---------------------------------------------------
+    def model_state(self) -> dict:
+        started, axes = self._ctrl.get_state()
+        fields = {"started": (int(started),)}
+        for axis, (y, du, r, u) in enumerate(axes, start=1):
+            fields.update({f"y_hist_{axis}": y, f"du_hist_{axis}": du, f"r_hist_{axis}": r, f"u_{axis}": (u,)})
+        return fields
+
+    def restore_model_state(self, fields: dict) -> None:
+        self._ctrl.set_state(bool(fields["started"][0]), [
+            (fields[f"y_hist_{a}"], fields[f"du_hist_{a}"], fields[f"r_hist_{a}"], fields[f"u_{a}"][0])
+            for a in (1, 2, 3)])
+
+    def discard_model(self) -> None:
+        self._ctrl, self._cache, self._committed, self._fresh = None, None, None, False
+
+    def held_outputs(self) -> Optional[tuple]:
+        if self._state == "Step Mode" and not self._fresh and self._committed is None and self._cache is None:
+            self.current_forces()  # the native layer evaluates the law when initialisation ends
+        if self._state in ("Initialization Mode", "Step Mode") and self._cache is None \
+                and (self._fresh or self._committed is None):
+            return None  # the next read evaluates the law on the inputs
+        return self.current_forces()
+
+    def restore_outputs(self, values: Optional[tuple]) -> None:
+        # held values are read back as the committed sample; a step evaluates the law again
+        self._cache = None
+        self._fresh, self._committed = (True, None) if values is None else (False, tuple(values))

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["CallRefused", "LoaderError", "ReadRefused"]
+__all__ = ["CallRefused", "LoaderError", "ReadRefused", "StateFormatError"]
 
 
 class LoaderError(OrthoglideError, RuntimeError):
@@ -40,3 +40,9 @@ class ParameterFixed(CallRefused):
     def __init__(self, name: str):
         super().__init__(name)
         self.name = name
+
+
+class StateFormatError(OrthoglideError, ValueError):
+    """A serialized FMU state that is not a valid state of this FMU (truncated, corrupted, of another
+    model, build or format version, malformed): the message says what is wrong
+    (fmu_support.state_format, docs/fmu-state.md)."""

@@ -21,6 +21,7 @@ from orthoglide_control.sampling import SAMPLE_TIME
 
 from .build_info import check_same_build
 from .errors import CallRefused, ParameterFixed
+from .state_access import StateAccess
 from .variable_access import VariableAccess
 from .variables import UNITS, Var
 
@@ -37,7 +38,7 @@ _CAUSALITY = {
 _FAILED = "Error (a failed initialisation or step)"  # the native layer's name of that state
 
 
-class DescribedSlave(VariableAccess, Fmi2Slave):
+class DescribedSlave(StateAccess, VariableAccess, Fmi2Slave):
     """pythonfmu slave whose variables come from :attr:`VARIABLES`.
 
     Subclasses set ``VARIABLES`` (a tuple of :class:`Var`), ``FEEDTHROUGH`` (whether the outputs
@@ -61,6 +62,8 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
         self._state = "Instantiated"  # the native layer's name of the FMI state this instance is in
         self._parameters_changed = False
         self._model_ready = False
+        self._start_time = 0.0  # [s] of fmi2SetupExperiment
+        self._time = 0.0  # [s]: the end of the last completed step (kept for the FMU state only)
         self.description = self.DESCRIPTION
         self.version = "0.1.0"
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=self.STOP_TIME,
@@ -84,6 +87,7 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
                               if isinstance(v, Real) and v.setter is not None}
         self._fixed_vrs = {vr for vr, v in self.vars.items()  # the fixed parameters
                                if info[v.name].kind == "parameter" and not info[v.name].tunable}
+        self._all_real_setters = dict(self._real_setters)  # before initialisation (an FMU state restores it)
 
     # -- hooks for subclasses ------------------------------------------------------------------
     def output_getter(self, name: str) -> Optional[Callable[[], Any]]:
@@ -110,6 +114,7 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
     # FMI layer's state "Error", every later call but a read, fmi2Terminate and fmi2Reset.
     def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
         self._require_state("fmi2SetupExperiment", "Instantiated")
+        self._start_time = self._time = float(start_time)
 
     def enter_initialization_mode(self):
         # Build the model already here so that outputs read in Initialization Mode (InitialUnknowns,
@@ -118,6 +123,7 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
         # before the next read. A failure is reported by exit_initialization_mode.
         self._require_state("fmi2EnterInitializationMode", "Instantiated")
         self._state = "Initialization Mode"
+        self._time = self._start_time
         self._initialize()
 
     def exit_initialization_mode(self):
@@ -196,6 +202,7 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
         except Exception as err:
             return self.reject_step(f"{self.__class__.__name__} '{self.instance_name}' at t = "
                                     f"{current_time + step_size:.6g} s: internal error {err!r}")
+        self._time = current_time + step_size
         return True
 
     # -- helpers -------------------------------------------------------------------------------
@@ -267,7 +274,11 @@ class DescribedSlave(VariableAccess, Fmi2Slave):
 
     # -- modelDescription ----------------------------------------------------------------------
     def to_xml(self, model_options: dict = dict()) -> Element:
+        self.guid = self.state_token  # deterministic: the native twins carry it (docs/fmu-state.md)
         root = super().to_xml(model_options)
+        cosimulation = root.find("CoSimulation")
+        cosimulation.set("canGetAndSetFMUstate", "true")  # state_access.StateAccess
+        cosimulation.set("canSerializeFMUstate", "true")
         info = {v.name: v for v in self.VARIABLES}
         scalar_variables = root.find("ModelVariables").findall("ScalarVariable")
         used_units = []

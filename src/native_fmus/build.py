@@ -35,6 +35,7 @@ from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
 from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target
 from .robot_constants import HEADER as ROBOT_HEADER, robot_header
 from .errors import NativeBuildError
+from fmu_support.state_format import c_header as state_c_header
 
 __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_source_hash", "stage_sources",
            "BUILD_INFO_FILE", "FMI2_HEADERS", "FmiVariant", "FMI2"]
@@ -42,6 +43,7 @@ __all__ = ["NativeBuildError", "build_native_fmus", "build_native_fmu", "native_
 BUILD_INFO_FILE = "orthoglide_build.json"  # same name as fmu_support.build_info.BUILD_INFO_FILE
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 _SHARED_FOLDERS = ("include", "fmi2", "common")
+STATE_HEADER = "state_layout.h"
 
 
 def _fmi_header_dir() -> Path:
@@ -143,6 +145,7 @@ def stage_sources(model: NativeModel, interface, token: str, sources: Path, pyth
         shutil.copy2(_fmi_header_dir() / name, sources / name)
     (sources / "variables.h").write_text(variables_header(interface, token))
     (sources / ROBOT_HEADER).write_text(robot_header())  # the robot's constants (native/common/robot.h)
+    (sources / STATE_HEADER).write_text(state_c_header(model.folder))  # its FMU state's fields (docs/fmu-state.md)
     if model.sources is not None:  # generated headers (a controller's designs.h)
         model.sources(python_fmu, sources)
     c_files = sorted(p.name for p in sources.glob("*.c"))

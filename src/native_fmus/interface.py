@@ -146,6 +146,8 @@ def variables_header(interface: Interface, token: str) -> str:
         f"#define MODEL_NAME {_c_string(name)}",
         f"#define MODEL_TOKEN {_c_string(token)}",
         f"#define MODEL_SOURCE_HASH {_c_string(interface.source_hash)}",
+        "/* the instantiation token of the pythonfmu twin: the identity of the model's FMU states */",
+        f"#define MODEL_STATE_TOKEN {_c_string(interface.root.get('guid'))}",
         f"#define MODEL_N_VARIABLES {len(interface.variables)}",
         "",
         table("MODEL_REALS", rows["Real"]),

@@ -71,6 +71,24 @@ class ComputedTorqueController:
         """Whether :meth:`start` has filled the reference FIFO."""
         return self._started
 
+    def get_state(self) -> tuple[bool, tuple]:
+        """Whether the first sample was committed, and each axis's :meth:`RstFilter.get_state`."""
+        return self._started, tuple(axis.get_state() for axis in self._axes)
+
+    def set_state(self, started: bool, axes) -> None:
+        """Continue from a state of :meth:`get_state` (ValueError if a history length differs).
+
+        Parameters
+        ----------
+        started : bool
+            Whether the histories were filled by a first commit.
+        axes : sequence of 3 tuples
+            Each axis's (y_hist [m], du_hist [m/s²], r_hist [m], u [m/s²]).
+        """
+        for axis, state in zip(self._axes, axes):
+            axis.set_state(*state)
+        self._started = bool(started)
+
     def start(self, q_meas: Sequence[float], r_newest: Sequence[float]) -> None:
         """Fill the histories at rest: y = q_meas(t0) [m], every reference slot = r(t0+P) [m].
 

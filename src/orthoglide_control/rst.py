@@ -284,3 +284,28 @@ class RstFilter:
     def u(self) -> float:
         """Last committed control u(t-1) [m/s²]."""
         return self._u
+
+    def get_state(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...], float]:
+        """The histories y(t-1).. [m], Δu(t-1).. [m/s²], r(t+P-1).. [m] and u(t-1) [m/s²]."""
+        return tuple(self._y_hist), tuple(self._du_hist), tuple(self._r_hist), self._u
+
+    def set_state(self, y_hist, du_hist, r_hist, u: float) -> None:
+        """Continue from a state of :meth:`get_state`; ValueError if a length is not this law's.
+
+        Parameters
+        ----------
+        y_hist : sequence of float
+            y(t-1), y(t-2), ... [m].
+        du_hist : sequence of float
+            Δu(t-1), ... [m/s²].
+        r_hist : sequence of float
+            r(t+P-1), r(t+P-2), ... [m].
+        u : float
+            u(t-1) [m/s²].
+        """
+        for name, new, old in (("y_hist", y_hist, self._y_hist), ("du_hist", du_hist, self._du_hist),
+                               ("r_hist", r_hist, self._r_hist)):
+            if len(new) != len(old):
+                raise ValueError(f"{name} has {len(new)} values, the law has {len(old)}")
+        self._y_hist, self._du_hist = [float(v) for v in y_hist], [float(v) for v in du_hist]
+        self._r_hist, self._u, self._last = [float(v) for v in r_hist], float(u), None

@@ -106,6 +106,27 @@ class PlantSimulator:
         self.q: Vec3 = (p[0] + rho[0], p[1] + rho[1], p[2] + rho[2])  # true actuator positions [m]
         self.qd: Vec3 = matvec3(inverse_jacobian_from_radii(p, rho), pd)  # true velocities [m/s]
 
+    def get_state(self) -> dict:
+        """What changes while it runs: p [m], ṗ [m/s], q [m], q̇ [m/s], q_meas [m], q̇_meas [m/s]
+        and the noise generator's state (the load needs none: it acts from ``load_time`` on)."""
+        return {"p": self.p, "pd": self.pd, "q": self.q, "qd": self.qd, "q_meas": self.q_meas,
+                "qd_meas": self.qd_meas, "noise": self._noise.get_state()}
+
+    def set_state(self, state: dict) -> None:
+        """Continue from a state of :meth:`get_state` (of a simulator built with the same parameters).
+
+        Parameters
+        ----------
+        state : dict
+            p, pd, q, qd, q_meas, qd_meas (3 floats each, in m and m/s) and noise.
+        """
+        vectors = {name: tuple(float(v) for v in state[name]) for name in ("p", "pd", "q", "qd", "q_meas", "qd_meas")}
+        if any(len(v) != 3 for v in vectors.values()):
+            raise ValueError(f"a plant state needs 3 values per vector, got {vectors!r}")
+        self._noise.set_state(state["noise"])
+        self.p, self.pd, self.q, self.qd = vectors["p"], vectors["pd"], vectors["q"], vectors["qd"]
+        self.q_meas, self.qd_meas = vectors["q_meas"], vectors["qd_meas"]
+
     def load_active(self, time: float) -> bool:
         """Whether the extra load rides on the platform during the step starting at ``time`` [s].
 

@@ -135,3 +135,26 @@ class BoxMuller:
         self._spare = r * math.sin(theta)
         self._has_spare = True
         return r * math.cos(theta)
+
+    def get_state(self) -> tuple[tuple[int, int, int, int], float, bool]:
+        """The generator's state: the xoshiro256** words, the spare draw [1] and whether it is pending."""
+        g = self._rng
+        return (g.s0, g.s1, g.s2, g.s3), self._spare, self._has_spare
+
+    def set_state(self, words, spare: float, has_spare: bool) -> None:
+        """Continue from a state of :meth:`get_state`.
+
+        Parameters
+        ----------
+        words : sequence of 4 int
+            The xoshiro256** state, each in [0, 2⁶⁴).
+        spare : float
+            The sine member of the last pair [1].
+        has_spare : bool
+            Whether the next draw is ``spare``.
+        """
+        if len(words) != 4 or not all(0 <= int(w) <= MASK64 for w in words):
+            raise ValueError(f"the generator's state needs 4 words in [0, 2**64), got {words!r}")
+        g = self._rng
+        g.s0, g.s1, g.s2, g.s3 = (int(w) for w in words)
+        self._spare, self._has_spare = float(spare), bool(has_spare)

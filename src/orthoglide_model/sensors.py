@@ -48,3 +48,17 @@ class GaussianNoise:
             Variance of the draw, in the squared unit of the measured quantity [per variable].
         """
         return math.sqrt(variance) * self._draws.next()
+
+    def get_state(self) -> tuple:
+        """The generator's state (:meth:`orthoglide_model.rng.BoxMuller.get_state`)."""
+        return self._draws.get_state()
+
+    def set_state(self, state: tuple) -> None:
+        """Continue from a state of :meth:`get_state`.
+
+        Parameters
+        ----------
+        state : tuple
+            (xoshiro256** words, spare draw [1], whether it is pending).
+        """
+        self._draws.set_state(*state)

@@ -71,6 +71,7 @@ class OrthoglidePlant(DescribedSlave):
 
     VARIABLES = VARIABLES
     FEEDTHROUGH = False
+    STATE_LAYOUT = "plant"
     DESCRIPTION = ("Orthoglide parallel robot (3 orthogonal prismatic actuators, parallelogram legs): "
                    "direct dynamics integrated by RK4, actuator friction, parameter and leg-length errors, "
                    "Gaussian sensor noise, step load on the platform. SI units. The force inputs start at the "
@@ -103,6 +104,24 @@ class OrthoglidePlant(DescribedSlave):
     def step(self, current_time: float, step_size: float) -> None:
         self._plant.step(current_time, step_size, (self.force_1, self.force_2, self.force_3))
         self._publish()
+
+    # -- FMU state (fmu_support.state_access) ---------------------------------------------------
+    def model_state(self) -> dict:
+        state = self._plant.get_state()
+        words, spare, has_spare = state["noise"]
+        return {"p": state["p"], "pd": state["pd"], "q": state["q"], "qd": state["qd"], "noise_state": words,
+                "noise_spare": (spare,), "noise_has_spare": (int(has_spare),)}
+
+    def restore_model_state(self, fields: dict) -> None:
+        # the measured outputs were restored with the other outputs
+        self._plant.set_state({"p": fields["p"], "pd": fields["pd"], "q": fields["q"], "qd": fields["qd"],
+                               "q_meas": (self.q_meas_1, self.q_meas_2, self.q_meas_3),
+                               "qd_meas": (self.qd_meas_1, self.qd_meas_2, self.qd_meas_3),
+                               "noise": (fields["noise_state"], fields["noise_spare"][0],
+                                         bool(fields["noise_has_spare"][0]))})
+
+    def discard_model(self) -> None:
+        self._plant = None
 
     def _publish(self) -> None:
         plant = self._plant

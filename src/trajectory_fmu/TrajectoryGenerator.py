@@ -69,6 +69,7 @@ class TrajectoryGenerator(DescribedSlave):
 
     VARIABLES = VARIABLES
     FEEDTHROUGH = False
+    STATE_LAYOUT = "trajectory"
     DESCRIPTION = ("Orthoglide platform reference trajectories (paper §5.2): equilateral triangle with a "
                    "quintic rest-to-rest polynomial per edge, circle with a quintic angle profile, or hold; "
                    "duration set by the peak platform acceleration. Outputs p(t), IGM(p(t)) and "
@@ -78,12 +79,7 @@ class TrajectoryGenerator(DescribedSlave):
         super().__init__(**kwargs)
         self._trajectory = None
         self._params = None
-        self._start_time = 0.0
-        self._index = 0
-
-    def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
-        super().setup_experiment(start_time, stop_time, tolerance)  # refused after a failed initialisation
-        self._start_time = float(start_time) if start_time is not None else 0.0
+        self._index = 0  # k: the outputs are those of t0 + k Te (t0: the base's _start_time)
 
     def initialize_model(self) -> None:
         Te, P = self.sample_time, int(self.preview_steps)
@@ -114,6 +110,16 @@ class TrajectoryGenerator(DescribedSlave):
                              "each other without gaps")
         self._publish(self._index + 1)  # a failed IGM refuses the sample with the state kept
         self._index += 1
+
+    # -- FMU state (fmu_support.state_access) ---------------------------------------------------
+    def model_state(self) -> dict:
+        return {"index": (self._index,)}
+
+    def restore_model_state(self, fields: dict) -> None:
+        self._index = int(fields["index"][0])
+
+    def discard_model(self) -> None:
+        self._trajectory = None
 
     def _publish(self, index: int) -> None:
         Te, traj, params = self.sample_time, self._trajectory, self._params

@@ -210,15 +210,22 @@ def test_a_read_of_the_wrong_type_is_an_error_and_the_instance_goes_on(fmu_dir, 
         assert np.isfinite(_run(comp, steps=3, initialize=False)).all()
 
 
-def test_an_unexpected_python_exception_stays_fatal(fmu_dir):
-    """Only fmu_support.errors.ReadRefused is answered with Error (patch item 8): bytes that are no
-    FMU state make pythonfmu's own decoding raise, and that is fmi2Fatal, logged with its repr."""
+def test_an_unexpected_python_exception_stays_fatal(fmu_dir, monkeypatch):
+    """Only fmu_support.errors.CallRefused is answered with Error (patch items 8, 10, 11): a bug in a
+    callback (here the state check, made to raise a KeyError) is fmi2Fatal, logged with its repr. The
+    pythonfmu FMUs run on this process's packages, so the patch reaches them."""
+    from fmu_support.state_access import StateAccess
+
+    def bug(self, blob, function="", size=None):
+        raise KeyError("a bug")
+
+    monkeypatch.setattr(StateAccess, "check_fmu_state", bug)
     with FmuComponent("controller", fmu_dir / "CtcController.fmu") as comp:
         comp.instantiate()
         with pytest.raises(FMICallException, match=r"status 4 \(fatal\)"):
             comp._slave.deSerializeFMUstate(b"not a state")
-        assert any(m.startswith("[FATAL] Fatal py exception encountered: [DeSerializeFMUstate]")
-                   and "JSONDecodeError" in m for m in comp.log), comp.log
+        assert any(m.startswith("[FATAL] Fatal py exception encountered: [check_fmu_state]")
+                   and "KeyError" in m for m in comp.log), comp.log
 
 
 def test_outputs_in_initialization_mode_follow_the_parameters(fmu_dir):

@@ -49,7 +49,7 @@ ERRORS = ("null_instance_enter", "null_instance_get_float64", "null_instance_do_
           "set_float64_wrong_value_count", "set_float64_unknown_vr", "set_float64_output", "set_int32_on_float64",
           "get_string_on_float64", "set_string_null_value", "get_uint8_on_float64", "get_clock_on_float64",
           "debug_logging_unknown_category", "debug_logging_null_categories", "enter_stop_before_start",
-          "get_fmu_state", "enter_event_mode", "get_float64_null_values", "get_float64_unknown_vr",
+          "get_fmu_state_null", "enter_event_mode", "get_float64_null_values", "get_float64_unknown_vr",
           "set_fixed_parameter_in_step_mode", "enter_step_mode", "do_step_zero", "do_step_negative", "do_step_nan",
           "do_step_infinite", "do_step_wrong_time", "do_step_null_outputs", "set_time", "enter_twice",
           "exit_with_bad_parameter", "do_step_after_failed_initialization")
@@ -96,7 +96,7 @@ EXPECTED_MESSAGES = (
     "fmi3SetInt32: value reference 0 is force_1, a Float64 variable",
     "fmi3GetUInt8: value reference 0 is force_1, a Float64 variable",
     "fmi3SetDebugLogging: unknown log category noSuchCategory",
-    "fmi3GetFMUState is not supported by this FMU (canGetAndSetFMUState=\"false\")",
+    "fmi3GetFMUState called with a NULL FMUState pointer",
     "fmi3EnterEventMode is not supported by this FMU",
     "fmi3SetFloat64: platform_mass cannot be set in state Step Mode (a fixed parameter is set before initialisation)",
     "communication step size 0 s must be finite and > 0",

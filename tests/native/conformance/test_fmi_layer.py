@@ -68,7 +68,7 @@ ERRORS = ("null_component_setup", "null_component_enter", "null_component_get_re
           "exit_without_enter", "terminate_before_initialization", "set_real_null_vr", "set_real_null_values",
           "set_real_unknown_vr", "set_real_output", "set_integer_on_real", "get_string_on_real",
           "set_string_null_value", "debug_logging_unknown_category", "debug_logging_null_categories",
-          "setup_stop_before_start", "get_fmu_state", "cancel_step", "get_real_null_values", "get_real_unknown_vr",
+          "setup_stop_before_start", "get_fmu_state_null", "cancel_step", "get_real_null_values", "get_real_unknown_vr",
           "set_fixed_parameter_in_step_mode", "do_step_zero", "do_step_negative", "do_step_nan", "do_step_infinite",
           "do_step_wrong_time", "get_real_status_null", "enter_twice", "exit_with_bad_parameter",
           "do_step_after_failed_initialization")
@@ -116,7 +116,7 @@ def _expected_messages(md) -> list[str]:
         f"fmi2SetReal: {output.name} is an output and cannot be set",
         f"fmi2SetInteger: value reference {settable.valueReference} is {settable.name}, a Real variable",
         "fmi2SetDebugLogging: unknown log category noSuchCategory",
-        "fmi2GetFMUstate is not supported by this FMU",
+        "fmi2GetFMUstate called with a NULL FMUstate pointer",
         f"fmi2SetReal: {bad.name} cannot be set in state Step Mode (a fixed parameter is set before initialisation)",
         "communication step size 0 s must be finite and > 0",
         "communication step size -0.001 s must be finite and > 0",

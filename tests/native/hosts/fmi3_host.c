@@ -173,7 +173,6 @@ static int misuse(int argc, char **argv)
     fmi3String string = NULL;
     fmi3Instance c;
     const char *categories[1] = {"noSuchCategory"};
-    fmi3FMUState state = NULL;
     if (argc < 10) {
         return 2;
     }
@@ -231,7 +230,7 @@ static int misuse(int argc, char **argv)
     CASE("debug_logging_unknown_category", F.set_debug_logging(c, 1, 1, categories));
     CASE("debug_logging_null_categories", F.set_debug_logging(c, 1, 1, NULL));
     CASE("enter_stop_before_start", F.enter(c, 0, 0.0, 1.0, 1, 0.5));
-    CASE("get_fmu_state", F.get_state(c, &state));
+    CASE("get_fmu_state_null", F.get_state(c, NULL));
     CASE("enter_event_mode", F.enter_event_mode(c));
 
     /* a good initialisation, then bad steps */

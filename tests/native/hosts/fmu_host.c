@@ -177,7 +177,6 @@ static int misuse(int argc, char **argv)
     fmi2Component c;
     fmi2CallbackFunctions no_logger = CALLBACKS;
     const char *categories[1] = {"noSuchCategory"};
-    fmi2FMUstate state = NULL;
     if (argc < 9) {
         return 2;
     }
@@ -232,7 +231,7 @@ static int misuse(int argc, char **argv)
     CASE("debug_logging_unknown_category", F.set_debug_logging(c, 1, 1, categories));
     CASE("debug_logging_null_categories", F.set_debug_logging(c, 1, 1, NULL));
     CASE("setup_stop_before_start", F.setup(c, 0, 0.0, 1.0, 1, 0.5));
-    CASE("get_fmu_state", F.get_state(c, &state));
+    CASE("get_fmu_state_null", F.get_state(c, NULL));
     CASE("cancel_step", F.cancel_step(c));
 
     /* a good initialisation, then bad steps */

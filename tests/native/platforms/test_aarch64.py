@@ -4,6 +4,9 @@ steps the closed loop of trajectory, controller and plant on their ``binaries/aa
 libraries; the same master built for x86_64-linux steps it on ``binaries/x86_64-linux``. Every
 printed sample (``%.17g``) of the two runs must be the same text: bit for bit equal doubles.
 
+An FMU state saved on one architecture continues on the other (hosts/state_host.c, both ways): the
+serialized bytes are little-endian by construction, not a copy of the host's memory.
+
 Needs qemu-user and an aarch64 glibc (libc6-arm64-cross): scripts/install-system-deps.sh installs
 both; without them the test says which command installs them."""
 
@@ -38,11 +41,11 @@ def _qemu() -> str:
     return qemu
 
 
-def build_host(triple: str, out: Path) -> Path:
-    """fmi3_loop_host.c compiled by zig for ``triple`` (FMPy's FMI 3 headers as system headers:
-    they are not ours, and clang's -Wpedantic flags their () prototypes)."""
+def build_host(triple: str, out: Path, source: Path = HOST_SOURCE) -> Path:
+    """A C host (fmi3_loop_host.c) compiled by zig for ``triple`` (FMPy's FMI 3 headers as system
+    headers: they are not ours, and clang's -Wpedantic flags their () prototypes)."""
     subprocess.run([*zig_cc(), "-target", triple, "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
-                    "-isystem", str(fmi_headers()), "-o", str(out), str(HOST_SOURCE), "-ldl"], check=True,
+                    "-isystem", str(fmi_headers()), "-o", str(out), str(source), "-ldl"], check=True,
                    capture_output=True, text=True)
     return out
 
@@ -92,3 +95,37 @@ def test_the_closed_loop_on_aarch64_equals_x86_64_bit_for_bit(native_fmi3_fmu_di
     assert max(q1) - min(q1) > 1e-3  # the loop moved: not two rests compared
     different = [n for n, (a, b) in enumerate(zip(native, emulated)) if a != b]
     assert emulated == native, f"{len(different)} of {len(native)} samples differ, first at step {different[:1]}"
+
+
+STATE_IO = {  # inputs held and outputs printed by hosts/state_host.c
+    "OrthoglidePlant": ({"force_1": 1.5, "force_2": 75.0, "force_3": -2.0}, ("q_1", "q_meas_1", "qd_meas_2", "y")),
+    "RgpcController": ({"q_ref_preview_1": 0.3107, "q_meas_1": 0.3105, "qd_meas_1": 0.01}, ("force_1", "force_2")),
+}
+
+
+@pytest.mark.parametrize("model", sorted(STATE_IO))
+def test_a_state_moves_between_x86_64_and_aarch64(native_fmi3_fmu_dir, tmp_path, model):
+    qemu = _qemu()
+    source = HOSTS / "state_host.c"
+    hosts = {"x86_64-linux": [str(build_host(f"x86_64-linux-gnu.{GLIBC_FLOOR}", tmp_path / "state_x86_64", source))],
+             "aarch64-linux": [qemu, "-L", str(AARCH64_SYSROOT),
+                               str(build_host(f"aarch64-linux-gnu.{GLIBC_FLOOR}", tmp_path / "state_aarch64", source))]}
+    folder = tmp_path / "fmu"
+    with zipfile.ZipFile(native_fmi3_fmu_dir / f"{model}.fmu") as archive:
+        archive.extractall(folder)
+    md = read_model_description(str(folder))
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    inputs, outputs = STATE_IO[model]
+    io = [f"i:{vrs[n]}={v!r}" for n, v in inputs.items()] + [f"o:{vrs[n]}" for n in outputs]
+
+    def args(platform):
+        return [str(folder / "binaries" / platform / f"{model}.so"), md.instantiationToken, f"{folder / 'resources'}/"]
+
+    steps, save_at = "12", "5"
+    for source_platform, target_platform in (("x86_64-linux", "aarch64-linux"), ("aarch64-linux", "x86_64-linux")):
+        blob = tmp_path / f"{source_platform}.state"
+        saved = _run([*hosts[source_platform], "save", *args(source_platform), steps, save_at, str(blob), *io])
+        restored = _run([*hosts[target_platform], "restore", *args(target_platform), steps, save_at, str(blob), "0",
+                         *io])
+        assert len(saved) == 7 and saved[0] != saved[-1]  # it moved
+        assert restored == saved, (source_platform, target_platform)
