@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from fmi3_support import native_fmi3_fmu_dir  # noqa: F401  (fixture)
 from fmu_support.state_format import HEADER_SIZE, MAX_STATE_SIZE
-from state_driver import BUILDS, MODELS, Driver, fmu_path
+from state_driver import BUILDS, MODELS, Driver, fmu_path, inputs
 
 STEPS = 8  # communication steps of each run
 SAVE = 3  # the step after which the state is saved
@@ -224,3 +224,57 @@ def test_a_state_whose_model_cannot_be_built_is_refused_and_the_instance_is_kept
         assert [drv.step(k) for k in range(SAVE, STEPS)] == rows[SAVE:]
     finally:
         drv.close()
+
+
+@pytest.mark.parametrize("model", ["OrthoglidePlant", "GpcController"])
+def test_states_before_and_during_initialisation_restore_in_every_build(dirs, model):
+    """A state saved after parameters were set (Instantiated) or in Initialization Mode (an input set
+    there too) restores in a fresh instance of each build, which then initialises and steps as the
+    original."""
+    parameter = {"OrthoglidePlant": {"seed": 7, "load_mass": 1.0}, "GpcController": {"force_limit": 300.0}}[model]
+    rows, blobs = {}, {}
+    for build in BUILDS:
+        drv = Driver(fmu_path(dirs, build, model))
+        try:
+            drv.inst.set(parameter)
+            blobs[build, "Instantiated"] = drv.save()
+            drv.slave.enterInitializationMode() if drv.fmi3 else (drv.slave.setupExperiment(startTime=0.0),
+                                                                   drv.slave.enterInitializationMode())
+            drv.inst.set(inputs(model, 0))
+            blobs[build, "Initialization Mode"] = drv.save()
+            drv.slave.exitInitializationMode()
+            rows[build] = [drv.step(k) for k in range(4)]
+        finally:
+            drv.close()
+    assert rows["pythonfmu"] == rows["native"] == rows["native-fmi3"]
+    for phase in ("Instantiated", "Initialization Mode"):
+        assert blobs["pythonfmu", phase] == blobs["native", phase] == blobs["native-fmi3", phase], phase
+        for build in BUILDS:
+            drv = Driver(fmu_path(dirs, build, model), "restored")
+            try:
+                drv.restore(blobs["native", phase])
+                if phase == "Instantiated":
+                    drv.slave.enterInitializationMode() if drv.fmi3 else (drv.slave.setupExperiment(startTime=0.0),
+                                                                           drv.slave.enterInitializationMode())
+                    drv.inst.set(inputs(model, 0))
+                drv.slave.exitInitializationMode()
+                assert [drv.step(k) for k in range(4)] == rows[build], (phase, build)
+            finally:
+                drv.close()
+
+
+def test_the_declared_layouts_match_the_code():
+    """The capacities of the variable-length fields are the native arrays' (rst.h), each layout's
+    feedthrough is its FMU class's."""
+    import re
+
+    from fmu_support.controller_slave import ControllerSlave
+    from fmu_support.state_format import CAPACITIES, LAYOUTS
+    from native_fmus.models import NATIVE_ROOT
+
+    header = (NATIVE_ROOT / "controller" / "rst.h").read_text()
+    defines = dict(re.findall(r"#define (RST_MAX_\w+) (\d+)", header))
+    assert CAPACITIES == {"RST_MAX_COEFFS": int(defines["RST_MAX_COEFFS"]),
+                          "RST_MAX_REF": int(defines["RST_MAX_PREVIEW"]) + int(defines["RST_MAX_COEFFS"])}
+    assert LAYOUTS["controller"].feedthrough is ControllerSlave.FEEDTHROUGH is True
+    assert not LAYOUTS["plant"].feedthrough and not LAYOUTS["trajectory"].feedthrough
