@@ -115,6 +115,22 @@ class StateAccess:
             self._apply(backup)  # as before the call: its model was built before
             raise CallRefused(self._state_message(function, problem))
 
+    # pythonfmu's own names, which its stock loader (the win64 binary) calls: the same state, checked
+    # when it is set (a refusal there is fmi2Fatal: the stock loader has no item 8)
+    def _get_fmu_state(self) -> bytes:
+        return self.get_fmu_state()
+
+    def _set_fmu_state(self, state: bytes) -> None:
+        self.set_fmu_state(state)
+
+    @staticmethod
+    def _fmu_state_to_bytes(state: bytes) -> bytes:
+        return bytes(state)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes) -> bytes:
+        return bytes(state)
+
     # -- the payload ---------------------------------------------------------------------------
     def _token(self) -> str:
         token = getattr(self, "_state_token_cache", None)
