@@ -318,6 +318,10 @@ class FmuComponent(RawAccess):
         label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else str(status)
         raise FmuError(self.name, call, self.time, f"{call} returned {label}", self.log)
 
+    def _call_failed(self, call: str, status: int) -> None:
+        """Raise the FmuError of a raw call that returned ``status``, worded as :meth:`_call` words it."""
+        raise FmuError(self.name, call, self.time, _returned(status), self.log)
+
     def _fail(self, call: str, time: float, detail: str) -> None:
         raise FmuError(self.name, call, time, detail, self.log)
 

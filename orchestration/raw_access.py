@@ -10,7 +10,7 @@ from typing import Callable, Sequence
 
 from fmpy.fmi3 import fmi3Boolean, fmi3Float64
 
-__all__ = ["RawAccess"]
+__all__ = ["RawAccess", "Reinitializer"]
 
 
 class RawAccess:
@@ -83,3 +83,54 @@ class RawAccess:
             if terminate.value:  # the FMU asks to end the simulation (FMI 3.0 fmi3DoStep)
                 self._fail(call, time, "the FMU set terminateSimulation")
         return step3
+
+    def reinitializer(self) -> "Reinitializer":
+        """Functions that reset the instance (fmi2Reset / fmi3Reset) and pass Initialization Mode,
+        with the calls and arguments of ``reset`` and ``initialize``, one raw call each."""
+        return Reinitializer(self)
+
+
+class Reinitializer:
+    """``reset()`` (fmi2Reset / fmi3Reset) and ``initialize(start_time, stop_time)`` [s] (set-up
+    of the experiment, Initialization Mode entered and left; an error the FMU logged there raises
+    as in :meth:`FmuComponent.initialize <orchestration.component.FmuComponent.initialize>`) of an
+    instantiated component, through its raw FMI functions.
+
+    Parameters
+    ----------
+    component : RawAccess
+        The instantiated component.
+    """
+
+    def __init__(self, component: RawAccess):
+        self.component = component
+        calls = self.calls = component._calls
+        self._reset, self.instance = component._raw(calls["reset"])
+        self._enter = component._raw(calls["enter_init"])[0]
+        self._leave = component._raw(calls["exit_init"])[0]
+        self.fmi3 = component.fmi_major == 3
+        self._setup = None if self.fmi3 else component._raw("fmi2SetupExperiment")[0]
+
+    def _check(self, call: str, status: int) -> None:
+        if status > 1:  # as FmuComponent.reset and .initialize say it
+            self.component._call_failed(call, status)
+
+    def reset(self) -> None:
+        """Back to the state after instantiation (the start values)."""
+        self.component._initialized = False
+        self._check(self.calls["reset"], self._reset(self.instance))
+
+    def initialize(self, start_time: float, stop_time: float) -> None:
+        """Set up the experiment from ``start_time`` to ``stop_time`` [s] and pass Initialization Mode."""
+        component, instance = self.component, self.instance
+        component.time = start_time
+        if self.fmi3:
+            self._check("fmi3EnterInitializationMode", self._enter(instance, False, 0.0, start_time, True, stop_time))
+        else:
+            self._check("fmi2SetupExperiment", self._setup(instance, 0, 0.0, start_time, 1, stop_time))
+            self._check("fmi2EnterInitializationMode", self._enter(instance))
+        logged = len(component.log)
+        self._check(self.calls["exit_init"], self._leave(instance))
+        component._initialized = True
+        if any(m.startswith(("[ERROR]", "[FATAL]")) for m in component.log[logged:]):
+            component._fail(self.calls["exit_init"], start_time, "the FMU logged errors during initialisation")

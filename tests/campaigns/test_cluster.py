@@ -5,8 +5,10 @@ environment, a lost scheduler."""
 
 from __future__ import annotations
 
+import contextlib
 import shlex
 import signal
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -15,8 +17,7 @@ import pandas as pd
 import pytest
 
 from orthoglide.campaigns.montecarlo import PARAMETER_RANGES, draw_sample
-from orthoglide.campaigns.montecarlo.records import decode, record_files, task_key
-from orthoglide.campaigns.montecarlo.store import finished_keys
+from orthoglide.campaigns.montecarlo.store import DATABASE, finished_keys, task_key
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="process groups and signals are POSIX")
 
@@ -24,7 +25,7 @@ SEED = 5
 # a range below the plant's allowed platform_mass_error [-0.9, 1]: about a quarter of the samples fail
 FAILING_RANGE = (-1.3, 0.3)
 OUTPUTS = ("samples.csv", "failures.csv", "summary.csv", "claims.csv", "claims_per_sample.csv", "SUMMARY.md",
-           "campaign.json", "boxplots.png")
+           "boxplots.png")
 
 
 def _argv(samples: int, fmu_dir: Path, address: str, out: Path) -> list[str]:
@@ -35,23 +36,25 @@ def _argv(samples: int, fmu_dir: Path, address: str, out: Path) -> list[str]:
 
 
 def _finished(out: Path) -> list[str]:
-    """The keys of the tasks with an intact ``ok`` record in ``out/samples`` (the campaign may be writing)."""
-    return sorted(finished_keys(out / "samples"))
+    """The keys of the tasks finished in ``out``'s database (the campaign may be writing)."""
+    return sorted(finished_keys(out))
 
 
-def _record_files(out: Path) -> dict[str, tuple[int, bytes]]:
-    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in record_files(out / "samples")}
+def _rows(out: Path) -> dict[str, tuple]:
+    """The rows of the database's table ``samples`` by task key."""
+    with contextlib.closing(sqlite3.connect(out / DATABASE)) as db:
+        return {task_key(row[0], row[1]): row for row in db.execute("SELECT * FROM samples")}
 
 
-def _tear_last_record(out: Path) -> str:
-    """Cut the last record of the newest record file in the middle, as a client killed mid-write
-    leaves it; return its task's key."""
-    path = record_files(out / "samples")[-1]
-    data = path.read_bytes()
-    start = data.rindex(b"\n", 0, len(data) - 1) + 1
-    sample, controller = data[start:].split(b" ")[2:4]
-    path.write_bytes(data[:start + (len(data) - start) // 2])
-    return task_key(int(sample), controller.decode())
+def _drop_last_batch(out: Path) -> list[str]:
+    """Delete the rows of the last batch recorded, as if the client had been killed before that
+    transaction committed; return their task keys."""
+    with contextlib.closing(sqlite3.connect(out / DATABASE)) as db, db:
+        last = db.execute("SELECT max(batch) FROM samples").fetchone()[0]
+        keys = [task_key(*row) for row in db.execute("SELECT sample, controller FROM samples WHERE batch = ?", (last,))]
+        db.execute("DELETE FROM samples WHERE batch = ?", (last,))
+        db.execute("DELETE FROM failures WHERE batch = ?", (last,))
+    return keys
 
 
 def _expected_failures(samples: int) -> list[int]:
@@ -110,22 +113,19 @@ def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_
     assert len(pd.read_csv(stopped / "samples.csv")) == len(_finished(stopped))  # the tables hold what finished
     command = shlex.split(err.split("resume with:", 1)[1].strip().splitlines()[0])
     assert command[:3] == ["orthoglide", "campaign", "montecarlo"] and command[-1] == "--resume"
-    # as if the client had been killed while it wrote its last record: that task must run again
-    torn = _tear_last_record(stopped)
-    kept, done = _record_files(stopped), set(_finished(stopped))
-    assert torn not in done and len(done) >= 2
+    # as if the client had been killed in its last transaction: that batch's tasks must run again
+    torn = _drop_last_batch(stopped)
+    kept, done = _rows(stopped), set(_finished(stopped))
+    assert torn and not set(torn) & done and len(done) >= 2
 
     resumed = subprocess.run([str(Path(sys.executable).parent / "orthoglide"), *command[1:]], capture_output=True,
                              text=True, timeout=180)
     assert resumed.returncode == 1, resumed.stderr
     assert f"{len(done)} resumed" in resumed.stdout
-    after = _record_files(stopped)
-    assert {name: after[name] for name in kept} == kept  # the earlier records were not touched
-    (new,) = set(after) - set(kept)  # one new record file, holding only the tasks not done before
-    added = [decode(line) for line in after[new][1].splitlines(keepends=True)]
-    added_keys = [task_key(sample, controller) for sample, controller, _, _ in added]
-    assert len(added_keys) == len(set(added_keys)) == n - len(done) and torn in added_keys
-    assert not done & set(added_keys)
+    after = _rows(stopped)
+    assert {key: after[key] for key in kept} == kept  # the earlier rows were not touched
+    added = set(after) - set(kept)  # only the tasks not done before, the dropped batch's among them
+    assert len(added) == n - len(expected) - len(done) and set(torn) <= added
     for name in OUTPUTS:
         assert (stopped / name).read_bytes() == (reference / name).read_bytes(), name
 

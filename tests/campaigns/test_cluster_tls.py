@@ -24,7 +24,7 @@ from orthoglide.cli import main
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="process groups and signals are POSIX")
 
 OUTPUTS = ("samples.csv", "failures.csv", "summary.csv", "claims.csv", "claims_per_sample.csv", "SUMMARY.md",
-           "campaign.json", "boxplots.png")
+           "boxplots.png")
 REFUSAL_S = 60  # a refused client exits well within this (it must not hang) [s]
 
 
@@ -95,7 +95,7 @@ def test_a_campaign_over_mutual_tls_refusals_and_resume(dask_processes, fmu_dir,
                for name, extra in runs.items()}
     for name, run in started.items():
         assert run.wait(timeout=REFUSAL_S) == 2, dask_processes.output(name)
-        assert not finished_keys(tmp_path / name / "samples")
+        assert not finished_keys(tmp_path / name)
     _refused_without_traceback(dask_processes, "plain", "the scheduler refused this client: it requires TLS",
                                f"use --scheduler {address}")
     _refused_without_traceback(dask_processes, "no-certificate", "the client needs --tls-ca-file, --tls-cert and "
@@ -121,12 +121,12 @@ def test_a_campaign_over_mutual_tls_refusals_and_resume(dask_processes, fmu_dir,
     # SIGTERM to the client over TLS, then the resume command it prints: the same files
     stopped = tmp_path / "stopped"
     run = dask_processes.campaign(_argv(n, fmu_dir, stopped, "--scheduler", address, *client.options()), "stopped")
-    dask_processes.wait_until(lambda: len(finished_keys(stopped / "samples")) >= 3, 120, "3 finished tasks")
+    dask_processes.wait_until(lambda: len(finished_keys(stopped)) >= 3, 120, "3 finished tasks")
     run.send_signal(signal.SIGTERM)
     assert run.wait(timeout=60) == 128 + signal.SIGTERM
     _, err = dask_processes.output("stopped")
     assert "stopped by SIGTERM" in err and "Traceback" not in err, err
-    done = len(finished_keys(stopped / "samples"))
+    done = len(finished_keys(stopped))
     assert 3 <= done < n, "the campaign ended before SIGTERM"
     command = shlex.split(err.split("resume with:", 1)[1].strip().splitlines()[0])
     assert command[-1] == "--resume" and command[command.index("--tls-cert") + 1] == str(client.cert)

@@ -4,8 +4,10 @@ end, a failing sample reported with its parameters, --resume, and the command-li
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
+import sqlite3
 
 import numpy as np
 import pandas as pd
@@ -13,6 +15,7 @@ import pytest
 
 from orthoglide.campaigns.montecarlo import statistics as mc_statistics
 from orthoglide.campaigns.montecarlo import worker as mc_worker
+from orthoglide.campaigns.montecarlo.store import DATABASE
 from orthoglide.cli.campaign import add_montecarlo_arguments, run_montecarlo_from_args
 from orthoglide.campaigns.montecarlo import (METRICS, PARAMETER_RANGES, MonteCarloConfig, MonteCarloError, draw_sample,
                                    run_montecarlo)
@@ -133,21 +136,16 @@ def client_run_dirs(cluster):
         return list(client.run(lambda: dict(mc_worker._WORKER_FMU_DIRS)).values())
 
 
-def _record_files(folder):
-    from orthoglide.campaigns.montecarlo.records import record_files
+def _rows(out) -> dict:
+    """The rows of the database's table ``samples`` by (sample, controller)."""
+    with contextlib.closing(sqlite3.connect(out / DATABASE)) as db:
+        return {(row[0], row[1]): row for row in db.execute("SELECT * FROM samples")}
 
-    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in record_files(folder)}
 
-
-def _drop_record(folder, sample: int, controller: str) -> None:
-    """Rewrite the record file that holds the task's record without it (a result that never arrived)."""
-    from orthoglide.campaigns.montecarlo.records import decode, record_files
-
-    for path in record_files(folder):
-        lines = path.read_bytes().splitlines(keepends=True)
-        kept = [line for line in lines if decode(line)[:2] != (sample, controller)]
-        if len(kept) < len(lines):
-            path.write_bytes(b"".join(kept))
+def _drop_row(out, sample: int, controller: str) -> None:
+    """Delete the task's row from the database (a result that never arrived)."""
+    with contextlib.closing(sqlite3.connect(out / DATABASE)) as db, db:
+        db.execute("DELETE FROM samples WHERE sample = ? AND controller = ?", (sample, controller))
 
 
 def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp_path):
@@ -218,20 +216,20 @@ def test_campaign_on_local_cluster_with_failure_and_resume(cluster, fmu_dir, tmp
     assert not any(p.startswith("orthoglide-fmus-") for names in plugins.values() for p in names)
     assert all(not d for d in client_run_dirs(cluster))  # and forgotten by the tasks' lookup
 
-    # the store: one record file for the 6 tasks, besides the tables
-    assert len(list((out / "samples").iterdir())) == 1
+    # the store: one database for the 6 tasks, besides the tables
+    assert (out / DATABASE).is_file() and not (out / "samples").exists() and not (out / "campaign.json").exists()
 
     # an interrupted campaign: one finished task lost, the tables gone; --resume computes only the
-    # missing task (and retries the failed ones) into a new record file, the earlier one not touched
+    # missing task (and retries the failed ones), the rows of the others not touched
     before = samples.copy()
-    _drop_record(out / "samples", 2, "rgpc")
+    _drop_row(out, 2, "rgpc")
     (out / "samples.csv").unlink()
-    kept = _record_files(out / "samples")
+    kept = _rows(out)
     again = run_montecarlo(cfg, out, scheduler=cluster.scheduler_address, resume=True, progress=False)
     assert (again.executed, again.skipped) == (3, 3)
     assert again.runs == 3 + 2
-    after = _record_files(out / "samples")
-    assert {k: v for k, v in after.items() if k in kept} == kept and len(after) == len(kept) + 1
+    after = _rows(out)
+    assert {k: v for k, v in after.items() if k in kept} == kept and set(after) - set(kept) == {(2, "rgpc")}
     pd.testing.assert_frame_equal(pd.read_csv(out / "samples.csv"), before)  # same seed, same numbers
 
     # resuming with other settings is refused, naming what changed
@@ -343,3 +341,18 @@ def test_a_campaign_after_a_pythonfmu_run_in_the_same_script(fmu_dir, native_fmu
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "runs 6 failed 0" in done.stdout
+
+
+def test_the_fast_path_gives_the_reference_paths_outcomes_to_the_bit(native_fmu_dir):
+    """run_tasks (instances reset between runs, the metrics of a batch in numpy) against run_task
+    (fresh instances, pandas), task by task, a failing plant among them: the same outcomes."""
+    from orthoglide.campaigns.montecarlo.execution import _task
+
+    cfg = MonteCarloConfig(samples=4, fmu_dir=str(native_fmu_dir), seed=3, overrides={2: {"platform_mass_error": -2.0}})
+    tasks = [_task(cfg, cfg.sample(i), c) for i in range(cfg.samples) for c in cfg.controllers]
+    expected = [mc_worker.run_task(None, None, task) for task in tasks]
+    assert sum(not e["ok"] for e in expected) == 3
+    for _ in range(2):  # on new systems, then on those of the first batch
+        fast = mc_worker.run_tasks(None, None, tasks)
+        assert all(set(f.pop("seconds")) >= {"loop", "metrics", "total"} for f in fast)
+        assert [repr(f) for f in fast] == [repr(e) for e in expected]

@@ -10,7 +10,7 @@ from orthoglide_model.parameters import NOMINAL_FORCE
 
 from .metrics import TIME, force_columns, require_columns, time_column
 
-__all__ = ["force_excess_share", "force_noise_rms", "force_peak"]
+__all__ = ["force_excess_share", "force_noise_rms", "force_noise_rms_of", "force_peak"]
 
 
 def force_noise_rms(noisy_df: pd.DataFrame, clean_df: pd.DataFrame) -> float:
@@ -52,7 +52,21 @@ def force_noise_rms(noisy_df: pd.DataFrame, clean_df: pd.DataFrame) -> float:
                 f"noisy and clean runs must have the same time grid: sample {k} is at "
                 f"{tn[k]} s vs {tc[k]} s"
             )
-    diff = noisy_df[cols].to_numpy(dtype=float) - clean_df[cols].to_numpy(dtype=float)
+    return force_noise_rms_of(noisy_df[cols].to_numpy(dtype=float), clean_df[cols].to_numpy(dtype=float))
+
+
+def force_noise_rms_of(noisy: np.ndarray, clean: np.ndarray) -> float:
+    """:func:`force_noise_rms` of the force arrays of the two runs [N], shape (m, 3) each [N].
+
+    The mean runs over the elements in memory order: arrays laid out as pandas' ``to_numpy()``
+    gives them (columns contiguous, ``order="F"``) give :func:`force_noise_rms`'s value to the bit.
+
+    Parameters
+    ----------
+    noisy, clean : numpy.ndarray
+        ``controller.force_1..3`` of the run with and without sensor noise [N].
+    """
+    diff = noisy - clean
     return float(np.sqrt(np.mean(diff**2)))
 
 

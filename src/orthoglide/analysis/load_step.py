@@ -10,7 +10,7 @@ import pandas as pd
 
 from .metrics import AXES, error_norm, time_column, tracking_errors
 
-__all__ = ["SETTLING_ABS_FLOOR_M", "SETTLING_REL_BAND", "load_step_metrics"]
+__all__ = ["SETTLING_ABS_FLOOR_M", "SETTLING_REL_BAND", "load_step_metrics", "load_step_metrics_of"]
 
 #: Default relative settling band of :func:`load_step_metrics`: 5 % of the peak error.
 SETTLING_REL_BAND = 0.05
@@ -88,8 +88,38 @@ def load_step_metrics(
         raise ValueError(f"axis must be one of {AXES} or None, got {axis!r}")
     if band is not None and not (band > 0 and math.isfinite(band)):
         raise ValueError(f"band must be a positive finite distance in m, got {band!r}")
-    t = time_column(df)
-    e = tracking_errors(df)
+    return load_step_metrics_of(time_column(df), tracking_errors(df), load_time, band, axis,
+                                rel_band=rel_band, abs_floor=abs_floor)
+
+
+def load_step_metrics_of(
+    t: np.ndarray,
+    e: np.ndarray,
+    load_time: float,
+    band: float | None = None,
+    axis: int | None = None,
+    *,
+    rel_band: float = SETTLING_REL_BAND,
+    abs_floor: float = SETTLING_ABS_FLOOR_M,
+) -> tuple[float, float]:
+    """:func:`load_step_metrics` of the arrays of a run: its times and tracking errors.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], shape (m,).
+    e : numpy.ndarray
+        Tracking errors ``q_ref_i - q_i`` [m], shape (m, 3)
+        (:func:`~orthoglide.analysis.metrics.tracking_errors`).
+    load_time, band, axis, rel_band, abs_floor
+        As :func:`load_step_metrics` ([s], [m], axis 1..3, [1], [m]).
+    """
+    if not math.isfinite(load_time):
+        raise ValueError(f"load_time must be finite, got {load_time!r}")
+    if axis is not None and axis not in AXES:
+        raise ValueError(f"axis must be one of {AXES} or None, got {axis!r}")
+    if band is not None and not (band > 0 and math.isfinite(band)):
+        raise ValueError(f"band must be a positive finite distance in m, got {band!r}")
     after = t >= load_time - 1e-9  # tolerate a grid point rounded just below load_time
     if not after.any():
         span = f"[{t[0]}, {t[-1]}] s" if len(t) else "empty"

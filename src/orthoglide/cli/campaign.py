@@ -184,17 +184,19 @@ def run_montecarlo_from_args(args: argparse.Namespace) -> int:
     print(f"{done} finished, {len(result.failures)} failed, {result.skipped} resumed of "
           f"{config.samples * len(config.controllers)} tasks; {result.runs} runs on {result.workers} worker(s) "
           f"in {result.wall_time_s:.1f} s ({result.runs_per_second:.2f} runs/s)")
+    if result.breakdown is not None and result.breakdown.per_run():
+        print(result.breakdown.describe())
     print(f"summary: {Path(out) / 'SUMMARY.md'}")
     return 1 if len(result.failures) else 0
 
 
 def _print_kept(out: str, args: argparse.Namespace) -> None:
     """After an aborted campaign: what is kept on disk and the command that resumes it."""
-    from ..campaigns.montecarlo.store import finished_keys
+    from ..campaigns.montecarlo.store import DATABASE, count_finished
 
-    folder = Path(out) / "samples"
-    kept = len(finished_keys(folder))
+    database = Path(out) / DATABASE
+    kept = count_finished(database)
     if not kept:
         return
-    print(f"orthoglide campaign: {kept} finished task(s) kept in {folder}; resume with:\n  "
+    print(f"orthoglide campaign: {kept} finished task(s) kept in {database}; resume with:\n  "
           f"{_resume_command(args, out)}", file=sys.stderr)

@@ -16,9 +16,12 @@ i-th child of ``SeedSequence(seed)``: its parameters (drawn in the order of
 :data:`~.draws.PARAMETER_RANGES`, then the seed of its sensor noise) depend on ``seed`` and ``i`` only,
 not on N, so a campaign of 100 samples begins with the 10 of a campaign of 10.
 
-Execution. A task is one (sample, controller) and its three simulations; several consecutive tasks
-(up to 12, fewer in a small campaign) go to a worker as one Dask task, and a worker process keeps
-each FMU loaded between runs (:class:`orchestration.ComponentPool`: fresh instances every run). By default a
+Execution. A task is one (sample, controller) and its three simulations; consecutive tasks go to a
+worker together as one Dask task (many at first, fewer towards the end: each batch takes a share of
+the tasks left, :func:`~.execution._batch_size`). A worker process keeps each FMU instantiated
+between runs (:mod:`.fast_tasks`, :class:`orchestration.rerun.RerunnableSystem`: ``fmi2Reset``
+between runs, the set-up once per process, the metrics of a batch in numpy; the numbers of the
+reference path, :func:`~.worker.run_task`, to the bit, which also runs any task that fails there). By default a
 :class:`distributed.LocalCluster` over the machine's cores (processes, one thread each, on
 127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose workers
 need this package installed: before the campaign every worker's environment (Python, library
@@ -26,26 +29,29 @@ versions, a hash of the package sources) is compared with the client's, and a wo
 package or differs is named in the error. The FMU files travel as bytes in a worker plugin
 (:class:`~.worker.FmuBundle`), which the scheduler also hands to workers that join later; each
 worker process writes them to its local directory once and loads its own instances from there. The
-client keeps a bounded number of tasks in flight (a few per worker thread) and appends each finished
-task as a framed, checksummed record to one file per client session, ``DIR/samples/records-NNNN.log``,
-fsync'd as the results arrive (:mod:`.records`): memory does not grow with N, the number of files
-does not grow with the tasks, an interrupted campaign (SIGINT, SIGTERM, a lost scheduler, the client
-killed mid-write: a torn last record is detected and its task counts as not done) keeps what
-finished, and ``--resume`` skips it. A task never raises: a run that fails (an FMU error, a bad parameter)
+client keeps a bounded number of tasks in flight (a few batches per worker thread) and records the
+finished tasks in the campaign's SQLite database, ``DIR/campaign.sqlite``, one transaction per
+arriving batch (:mod:`.store`): memory does not grow with N, the number of files does not grow with
+the tasks, an interrupted campaign (SIGINT, SIGTERM, a lost scheduler, the client killed at any
+point: at most the batch being written is lost) keeps what finished, and ``--resume`` skips it. A
+task never raises: a run that fails (an FMU error, a bad parameter)
 comes back as a failure with the sample's parameters; a task whose workers died (``KilledWorker``)
-is recorded the same way. Progress on stderr: samples done, runs per second, estimated time left.
+is recorded the same way. Progress on stderr: samples done, runs per second, estimated time left;
+at the end, where the time went per run (:mod:`.breakdown`).
 
 Outputs in DIR: ``samples.csv`` (one row per sample x controller: the drawn parameters and the
 metrics), ``failures.csv``, ``summary.csv`` (per controller and metric: median, 5th and 95th
 percentiles), ``claims.csv`` (each paper claim's frequency with its 95 % Wilson interval),
 ``claims_per_sample.csv``, ``boxplots.png``, ``SUMMARY.md`` (with the sampled ranges) and
-``campaign.json`` (the settings, checked by ``--resume``).
+``campaign.sqlite`` (the settings, checked by ``--resume``, and every finished or failed task).
 
 Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings, their checks, the errors),
 :mod:`.environment` (what a worker must share with the client), :mod:`.preflight` (the workers'
 check), :mod:`.worker` (a batch of tasks on a Dask worker), :mod:`.client` (the Dask client, its watchdog
 and clean-up), :mod:`.execution` (the batches in flight, :func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
-records, their merge and ``--resume``), :mod:`.records` (the record files), :mod:`.tls` (the TLS
+database, its merge of a task recorded twice, ``--resume`` and the export of the tables),
+:mod:`.fast_tasks` (a worker's tasks on instances reset between runs), :mod:`.breakdown` (where the
+time goes), :mod:`.tls` (the TLS
 files' checks and the connection errors), :mod:`.statistics` (percentiles, claim frequencies
 and intervals), :mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The
 command line is :mod:`orthoglide.cli.campaign`.

@@ -25,8 +25,20 @@ POLL_S = 1.0  # how often the client checks its scheduler and workers while wait
 _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to drop its FMUs [s]
 
 
+# The LocalCluster (its scheduler runs in the client's process): the scheduler sends every submitted
+# batch to a worker at once (by default it holds back all but about one per worker thread, and a
+# worker that finishes one waits a round trip to the scheduler for the next); and no scheduler,
+# worker or nanny does what only a dashboard would show: the workers' statistical profiler (it
+# samples the running task every 10 ms), the event loops' 20 ms tick and the 0.5 s system monitor.
+# Measured on an idle 2-worker cluster: the client's process 5.8 % of a core, each worker 4 %; with
+# these 2.0 % and 0.8 %.
+_LOCAL_CLUSTER = {"distributed.scheduler.worker-saturation": "inf", "distributed.worker.profile.enabled": False,
+                  "distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s"}
+
+
 def open_client(scheduler: str | None, workers: int | None, connect_timeout: float, tls: TlsFiles | None = None):
     """(client, cluster or None); ``tls``: the client's checked files for a ``tls://`` scheduler."""
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -38,7 +50,7 @@ def open_client(scheduler: str | None, workers: int | None, connect_timeout: flo
         return client, None
     n = workers or os.cpu_count() or 1
     try:
-        with _installed_path_only():  # the workers start with the client's sys.path
+        with _installed_path_only(), dask.config.set(_LOCAL_CLUSTER):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                    host="127.0.0.1")
     except Exception as err:
@@ -46,7 +58,8 @@ def open_client(scheduler: str | None, workers: int | None, connect_timeout: flo
                            f"{err} (a script that starts a campaign needs `if __name__ == \"__main__\":`, "
                            "the worker processes import it)") from err
     try:
-        client = Client(cluster)
+        with dask.config.set(_LOCAL_CLUSTER):
+            client = Client(cluster)
     except BaseException:
         cluster.close()
         raise

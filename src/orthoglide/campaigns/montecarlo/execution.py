@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import pickle
 import time
 import uuid
 from concurrent.futures import CancelledError
@@ -27,11 +28,11 @@ from .draws import Sample
 from .environment import ADVICE, WorkerEnvironmentError, describe_environment
 from .preflight import check_workers
 from .progress import CampaignProgress
-from .records import RecordWriter
-from .store import encode_outcome, finished_keys, prepare_out, task_key
+from .breakdown import Breakdown
+from .store import Store, prepare_out, task_key
 from .summary import write_tables
 from .tls import TlsFiles, resolve_tls
-from .worker import FmuBundle, run_tasks
+from .worker import FmuBundle, run_packed
 from .client import (POLL_S, Watchdog, batch_outcomes, close_client, dask_internals_quiet,
                      forget_plugin, open_client, quiet_client_logs)
 from .interrupts import held
@@ -41,8 +42,9 @@ __all__ = ["MonteCarloOutcome", "run_montecarlo"]
 _RUNS_PER_TASK = 3  # tracking with noise, without noise, load step
 _IN_FLIGHT_PER_THREAD = 3  # batches submitted per worker thread: enough to keep it busy, few to hold
 _MIN_IN_FLIGHT = 4
-_MAX_BATCH = 12  # (sample, controller) tasks per Dask task at most (4 samples of 3 controllers)
-_BATCHES_PER_THREAD = 8  # a campaign has at least this many batches per worker thread
+_MAX_BATCH = 250  # (sample, controller) tasks per Dask task at most
+_MIN_BATCH = 4  # and at least, but for the last ones
+_BATCHES_PER_THREAD = 2  # the next batch takes this share of the tasks left per worker thread
 
 
 @dataclass
@@ -50,9 +52,10 @@ class MonteCarloOutcome:
     """What a campaign produced (tables as written) and how it ran.
 
     ``executed`` counts the tasks (sample x controller) computed by this call, ``skipped`` those
-    found finished in ``samples/`` (``--resume``); ``runs`` the simulations started and
+    found finished in ``campaign.sqlite`` (``--resume``); ``runs`` the simulations started and
     ``runs_per_second`` their throughput over the compute phase. ``claims`` holds each claim's
-    frequency with its 95 % Wilson interval (``claims.csv``).
+    frequency with its 95 % Wilson interval (``claims.csv``); ``breakdown`` where the compute
+    phase's time went per run (:class:`~.breakdown.Breakdown`).
     """
 
     out: Path
@@ -65,6 +68,7 @@ class MonteCarloOutcome:
     runs: int
     wall_time_s: float
     workers: int
+    breakdown: Breakdown | None = None
 
     @property
     def runs_per_second(self) -> float:
@@ -90,11 +94,11 @@ def _task(config: MonteCarloConfig, sample: Sample, controller: str) -> dict:
             "fmu_dir": config.fmu_dir}
 
 
-def _plan(config: MonteCarloConfig, samples_dir: Path, resume: bool):
+def _plan(config: MonteCarloConfig, store: Store, resume: bool):
     """(tasks to run, lazily; tasks skipped; tasks to run; samples already complete; their order).
 
     The generator yields ``(task, tasks of its sample to run)``; nothing is materialised."""
-    finished = finished_keys(samples_dir) if resume else set()
+    finished = store.finished_keys() if resume else set()
 
     def pending(i: int) -> list[str]:
         return [c for c in config.controllers if task_key(i, c) not in finished]
@@ -113,22 +117,25 @@ def _plan(config: MonteCarloConfig, samples_dir: Path, resume: bool):
     return tasks(), skipped, to_run, complete
 
 
-def _batch_size(to_run: int, threads: int) -> int:
-    """(sample, controller) tasks per Dask task: one Dask task costs the client, the scheduler and
-    the worker about as much CPU as a whole native simulation (measured with ``bench/run.py``), so
-    several go together; but a campaign keeps at least ``_BATCHES_PER_THREAD`` batches per worker
-    thread, so that no worker waits on another at the end."""
-    return max(1, min(_MAX_BATCH, to_run // (_BATCHES_PER_THREAD * max(1, threads))))
+def _batch_size(left: int, threads: int) -> int:
+    """(sample, controller) tasks in the next Dask task, ``left`` tasks being still to submit.
+
+    One Dask task costs the client, the scheduler and the worker several native simulations' time,
+    and on a loaded machine a worker waits tens of milliseconds between two of them (measured with
+    ``bench/montecarlo_floor.py``), so many tasks go together; but the next batch takes only
+    1 / (``_BATCHES_PER_THREAD`` x threads) of the tasks left (guided self-scheduling): the batches
+    shrink towards the end of a campaign, and no worker waits long on another there."""
+    return max(min(left, _MIN_BATCH), min(_MAX_BATCH, left // (_BATCHES_PER_THREAD * max(1, threads))))
 
 
-def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress, samples_dir: Path,
-             cluster_timeout: float, to_run: int) -> int:
+def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress, store: Store,
+             cluster_timeout: float, to_run: int, breakdown: Breakdown) -> int:
     """Run ``tasks`` on ``client`` with a bounded number in flight, recording each as it finishes.
 
     The tasks go to the workers in batches (:func:`_batch_size`); at most ``_IN_FLIGHT_PER_THREAD``
     batches per worker thread (at least ``_MIN_IN_FLIGHT``) are submitted at a time: the client holds
-    only those, the results go to ``samples_dir`` as they arrive (the records of the batches finished
-    together in one write and fsync). Returns the number of simulations started."""
+    only those, the results go to ``store`` as they arrive (the batches finished together in one
+    transaction). Returns the number of simulations started."""
     from distributed import wait
 
     expected = describe_environment()
@@ -140,15 +147,14 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
     except Exception as err:  # a worker could not write the files (disk full, permissions)
         raise ClusterError(f"could not install the FMUs on the workers: {type(err).__name__}: {err}") from None
     del bundle
-    batch_size = _batch_size(to_run, watchdog.check())
     in_flight: dict = {}
-    exhausted, runs, order, last_sample = False, 0, 0, None
-    writer = RecordWriter(samples_dir)
+    exhausted, runs, order, last_sample, submitted = False, 0, 0, None, 0
     try:
         while True:
-            limit = max(_MIN_IN_FLIGHT, _IN_FLIGHT_PER_THREAD * watchdog.check())
+            threads = watchdog.check()
+            limit = max(_MIN_IN_FLIGHT, _IN_FLIGHT_PER_THREAD * threads)
             while not exhausted and len(in_flight) < limit:
-                batch = []
+                batch, batch_size = [], _batch_size(to_run - submitted, threads)
                 while len(batch) < batch_size:
                     item = next(tasks, None)
                     if item is None:
@@ -162,10 +168,12 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 if not batch:
                     break
                 first = task_key(batch[0]["sample"], batch[0]["controller"])
-                future = client.submit(run_tasks, None, digest, batch, expected, pure=False,
+                future = client.submit(run_packed, digest, pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL),
+                                       expected, pure=False,
                                        key=f"montecarlo-{first}-x{len(batch)}-{digest[:8]}-{uuid.uuid4().hex[:8]}",
                                        priority=-order)
                 order += 1
+                submitted += len(batch)
                 in_flight[future] = batch
             if not in_flight:
                 return runs
@@ -177,9 +185,8 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
             except CancelledError:  # the client cancels its futures when it loses the scheduler
                 watchdog.check()
                 raise SchedulerLost("the scheduler cancelled the campaign's tasks (did it restart?)") from None
-            runs += _record(done, in_flight, watchdog, writer, progress)
+            runs += _record(done, in_flight, watchdog, store, progress, breakdown)
     finally:
-        writer.close()
         if client.status == "running":
             if in_flight:
                 client.cancel(list(in_flight))
@@ -187,20 +194,22 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
         progress.close()
 
 
-def _record(done, in_flight: dict, watchdog: Watchdog, writer: RecordWriter, progress: CampaignProgress) -> int:
+def _record(done, in_flight: dict, watchdog: Watchdog, store: Store, progress: CampaignProgress,
+            breakdown: Breakdown) -> int:
     """Write the outcomes of the finished batches ``done`` (taken out of ``in_flight``) in one
-    append, then count them; returns their runs. A worker of another build stops the campaign
+    transaction, then count them; returns their runs. A worker of another build stops the campaign
     (its batch is not recorded)."""
-    lines, finished = [], []
+    results, finished = [], []
     for future in done:
         batch = in_flight.pop(future)
         for task, outcome in zip(batch, batch_outcomes(future, watchdog, len(batch))):
             if outcome.get("stage") == "environment":
-                writer.append(lines)
+                breakdown.store(store.append, results)
                 raise WorkerEnvironmentError(outcome["error"] + "; " + ADVICE)
-            lines.append(encode_outcome(task, outcome))
+            results.append((task, outcome))
             finished.append((task["sample"], int(outcome.get("runs", 0))))
-    writer.append(lines)
+            breakdown.task(outcome)
+    breakdown.store(store.append, results)
     for sample, runs in finished:
         progress.task_done(sample, runs, _RUNS_PER_TASK)
     return sum(runs for _, runs in finished)
@@ -225,8 +234,8 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
         Worker processes of the LocalCluster (default: the machine's cores); ignored with
         ``scheduler`` or ``client``.
     resume : bool
-        Keep the tasks already recorded in ``out/samples/`` (the settings must match) and compute
-        only the others; without it, previous samples in ``out`` are discarded.
+        Keep the tasks already recorded in ``out/campaign.sqlite`` (the settings must match) and
+        compute only the others; without it, previous samples in ``out`` are discarded.
     progress : bool
         Show the progress (samples done, runs per second, time left) on stderr.
     client : distributed.Client, optional
@@ -258,9 +267,13 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
         check_scheduler_address(scheduler)
     tls = resolve_tls(scheduler, tls) if client is None else None
     out = Path(out)
-    samples_dir = prepare_out(config, out, resume)
-    tasks, skipped, to_run, complete = _plan(config, samples_dir, resume)
-    runs, wall, n_workers = 0, 0.0, 0
+    store = prepare_out(config, out, resume)
+    try:
+        tasks, skipped, to_run, complete = _plan(config, store, resume)
+    except BaseException:
+        store.close()
+        raise
+    runs, wall, n_workers, breakdown, client_cpu = 0, 0.0, 0, Breakdown(), 0.0
     try:
         if to_run:
             with dask_internals_quiet():  # from the client's start to its close
@@ -271,9 +284,9 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                 try:
                     n_workers = check_workers(client, describe_environment(), cluster_timeout)
                     shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
-                    start = time.perf_counter()
-                    runs = _compute(client, config, tasks, shown, samples_dir, cluster_timeout, to_run)
-                    wall = time.perf_counter() - start
+                    start, cpu = time.perf_counter(), time.process_time()
+                    runs = _compute(client, config, tasks, shown, store, cluster_timeout, to_run, breakdown)
+                    wall, client_cpu = time.perf_counter() - start, time.process_time() - cpu
                 except SchedulerLost:
                     quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
                     raise
@@ -281,6 +294,10 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                     if own:
                         close_client(client, cluster)
     finally:  # also on an error or a signal: the finished tasks are in the tables
-        samples, failures, summary, claims, _ = write_tables(config, out, samples_dir)
+        try:
+            samples, failures, summary, claims, _ = write_tables(config, out, store)
+        finally:
+            store.close()
+    breakdown.finish(wall, n_workers, runs, client_cpu)
     return MonteCarloOutcome(out, samples, failures, summary, claims, executed=to_run, skipped=skipped,
-                             runs=runs, wall_time_s=wall, workers=n_workers)
+                             runs=runs, wall_time_s=wall, workers=n_workers, breakdown=breakdown)

@@ -12,7 +12,7 @@ from .config import MonteCarloConfig
 from .draws import PARAMETER_MEANINGS
 from .plots import plot_distributions
 from .statistics import sample_claims, summarize
-from .store import merge
+from .store import Store, export
 
 __all__ = ["write_tables"]
 
@@ -94,20 +94,20 @@ def _write_summary_md(out: Path, config: MonteCarloConfig, samples: pd.DataFrame
         lines += [""]
     lines += ["Files: `samples.csv` (one row per sample x controller), `summary.csv`, `claims.csv` (each claim's "
               "frequency and 95 % interval), `claims_per_sample.csv` (each claim per sample), `failures.csv`, "
-              "`boxplots.png`, `campaign.json` (settings), `samples/` (the finished tasks' records, one file per "
-              "run of the client; `--resume` skips them).", ""]
+              "`boxplots.png`, `campaign.sqlite` (the settings and every finished or failed task, one SQLite "
+              "database; `--resume` skips the finished tasks).", ""]
     path = out / "SUMMARY.md"
     atomic_write_text(path, "\n".join(lines))
     return path
 
 
-def write_tables(config: MonteCarloConfig, out: Path, samples_dir: Path):
-    """Merge the task files into the tables, then the statistics, the figure and SUMMARY.md.
+def write_tables(config: MonteCarloConfig, out: Path, store: Store):
+    """Export the store's rows into the tables, then the statistics, the figure and SUMMARY.md.
 
     Returns (samples, failures, summary, claim totals, per-sample claims) as written."""
     from orchestration.results import atomic_write_text
 
-    samples_csv, failures_csv, _, _ = merge(config, samples_dir, out)
+    samples_csv, failures_csv, _, _ = export(config, store, out)
     samples = pd.read_csv(samples_csv)  # the metrics only (one row per task), not the runs
     failures = pd.read_csv(failures_csv)
     summary = summarize(samples, config.controllers)

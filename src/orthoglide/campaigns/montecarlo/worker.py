@@ -10,6 +10,7 @@ lost with the last worker holding it, and every task waiting on it cancelled.)""
 from __future__ import annotations
 
 import os
+import time
 import traceback
 from pathlib import Path
 from typing import Mapping
@@ -17,7 +18,9 @@ from typing import Mapping
 import pandas as pd
 from distributed.diagnostics.plugin import WorkerPlugin
 
-__all__ = ["run_task", "run_tasks", "FmuBundle"]
+from .fast_tasks import TaskTimes
+
+__all__ = ["run_task", "run_tasks", "run_packed", "FmuBundle"]
 
 
 _WORKER_FMU_DIRS: dict[str, str] = {}  # bundle digest -> folder, per worker process
@@ -47,7 +50,10 @@ class FmuBundle(WorkerPlugin):
         _worker_fmu_dir(self.files, self.digest, Path(worker.local_directory))
 
     def teardown(self, worker) -> None:
+        from .fast_tasks import close_all
+
         _WORKER_FMU_DIRS.pop(self.digest, None)
+        close_all()  # the prepared systems of this campaign's FMUs
 
 
 def _worker_fmu_dir(bundle: Mapping[str, bytes], digest: str, base: Path | None = None) -> str:
@@ -156,7 +162,40 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
 
 def run_tasks(bundle: Mapping[str, bytes] | None, digest: str | None, tasks: list[Mapping],
               expected_environment: Mapping[str, str] | None = None) -> list[dict]:
-    """Worker: :func:`run_task` for each of a batch of (sample, controller) tasks, in order; never
-    raises. One Dask task for several saves its per-task cost (client, scheduler, transfer)."""
-    return [run_task(bundle, digest, task, expected_environment) for task in tasks]
+    """Worker: the outcomes of a batch of (sample, controller) tasks, in order; never raises.
+    One Dask task for several saves its per-task cost (client, scheduler, transfer).
 
+    Each task runs on the fast path (:mod:`.fast_tasks`: instances reset between runs, the set-up
+    done once per process, the metrics in numpy; the same numbers), a task whose fast path fails
+    on :func:`run_task`'s reference path (which names the failure's stage). Every outcome carries
+    its ``seconds`` (``loop``, ``metrics``, ``total`` on the worker) for the campaign's breakdown."""
+    from .environment import environment_mismatch
+    from .fast_tasks import run_fast
+
+    try:
+        differences = environment_mismatch(expected_environment)
+        if bundle is not None:
+            fmu_dir = _worker_fmu_dir(bundle, digest)
+        else:
+            fmu_dir = _installed_fmu_dir(digest) if digest is not None else None
+    except Exception:
+        differences, fmu_dir = "?", None
+    fast = run_fast(tasks, fmu_dir, _pool()) if not differences else [(None, None)] * len(tasks)
+    outcomes = []
+    for task, (outcome, times) in zip(tasks, fast):
+        if outcome is None:  # the reference path: the failure's stage and message, or the environment's
+            started = time.perf_counter()
+            outcome = run_task(bundle, digest, task, expected_environment)
+            times = TaskTimes(total=time.perf_counter() - started + (times.total if times else 0.0))
+        outcome["seconds"] = times.as_dict()
+        outcomes.append(outcome)
+    return outcomes
+
+
+def run_packed(digest: str | None, packed: bytes, expected_environment: Mapping[str, str] | None = None) -> list[dict]:
+    """Worker: :func:`run_tasks` of a batch the client sent pickled (``packed``): Dask does not walk
+    through bytes, whereas it parses every element of a list of task dicts when the task is
+    submitted (measured: most of the client's CPU time per batch)."""
+    import pickle
+
+    return run_tasks(None, digest, pickle.loads(packed), expected_environment)
