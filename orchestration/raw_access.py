@@ -121,7 +121,13 @@ class Reinitializer:
         self._check(self.calls["reset"], self._reset(self.instance))
 
     def initialize(self, start_time: float, stop_time: float) -> None:
-        """Set up the experiment from ``start_time`` to ``stop_time`` [s] and pass Initialization Mode."""
+        """Set up the experiment from ``start_time`` to ``stop_time`` [s] and pass Initialization Mode.
+
+        Parameters
+        ----------
+        start_time, stop_time : float
+            Start and end of the experiment [s].
+        """
         component, instance = self.component, self.instance
         component.time = start_time
         if self.fmi3:

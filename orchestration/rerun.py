@@ -163,8 +163,8 @@ class RerunnableSystem:
         stop_time, start_time : float
             End and start of the run [s].
         rows : numpy.ndarray, optional
-            Where to write the rows: a C-contiguous float64 array of that shape (default: a new one).
-            After a failed run its content is undefined.
+            Where to write the rows [per column]: a C-contiguous float64 array of that shape
+            (default: a new one). After a failed run its content is undefined.
 
         Raises
         ------

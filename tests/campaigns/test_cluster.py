@@ -41,8 +41,10 @@ def _finished(out: Path) -> list[str]:
 
 
 def _rows(out: Path) -> dict[str, tuple]:
-    """The rows of the database's table ``samples`` by task key."""
-    with contextlib.closing(sqlite3.connect(out / DATABASE)) as db:
+    """The rows of the database's table ``samples`` by task key (none while there is no table)."""
+    if not (out / DATABASE).is_file() or not _finished(out):
+        return {}
+    with contextlib.closing(sqlite3.connect(f"{(out / DATABASE).as_uri()}?mode=ro", uri=True)) as db:
         return {task_key(row[0], row[1]): row for row in db.execute("SELECT * FROM samples")}
 
 
@@ -104,7 +106,8 @@ def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_
     # SIGTERM to the client mid-campaign: it keeps what finished and prints how to resume
     stopped = tmp_path / "stopped"
     run = dask_processes.campaign(_argv(n, fmu_dir, address, stopped), "stopped")
-    dask_processes.wait_until(lambda: len(_finished(stopped)) >= 3, 120, "3 finished tasks")
+    dask_processes.wait_until(lambda: len({row[-2] for row in _rows(stopped).values()}) >= 2, 120,
+                              "2 batches recorded")
     run.send_signal(signal.SIGTERM)
     assert run.wait(timeout=60) == 128 + signal.SIGTERM
     out, err = dask_processes.output("stopped")
@@ -128,6 +131,20 @@ def test_killed_worker_and_stopped_client_on_a_real_cluster(dask_processes, fmu_
     assert len(added) == n - len(expected) - len(done) and set(torn) <= added
     for name in OUTPUTS:
         assert (stopped / name).read_bytes() == (reference / name).read_bytes(), name
+
+    # SIGKILL to the client mid-campaign: the database holds whole batches, --resume completes them
+    crashed = tmp_path / "crashed"
+    run = dask_processes.campaign(_argv(n, fmu_dir, address, crashed), "crashed")
+    dask_processes.wait_until(lambda: len(_finished(crashed)) >= 3, 120, "3 finished tasks")
+    run.send_signal(signal.SIGKILL)
+    assert run.wait(timeout=60) == -signal.SIGKILL
+    kept = _rows(crashed)
+    assert 3 <= len(kept) < n - len(expected), "the campaign ended before SIGKILL"
+    resumed = dask_processes.campaign([*_argv(n, fmu_dir, address, crashed), "--resume"], "crashed-resumed")
+    assert resumed.wait(timeout=180) == 1, dask_processes.output("crashed-resumed")
+    assert {key: row for key, row in _rows(crashed).items() if key in kept} == kept
+    for name in OUTPUTS:
+        assert (crashed / name).read_bytes() == (reference / name).read_bytes(), name
 
 
 def _bare_environment(folder: Path) -> str:
@@ -193,7 +210,7 @@ def test_lost_scheduler_exits_1_keeps_finished_samples_and_says_how_to_resume(da
     assert "lost the connection to the scheduler" in err and "Traceback" not in err, err
     kept = _finished(out)
     assert 2 <= len(kept) < 60 - len(_expected_failures(60))
-    assert f"{len(kept)} finished task(s) kept in {out / 'samples'}; resume with:" in err
+    assert f"{len(kept)} finished task(s) kept in {out / DATABASE}; resume with:" in err
     assert f"--scheduler {address} --resume" in err
     rows = pd.read_csv(out / "samples.csv")  # the tables hold what finished
     assert sorted(rows["sample"]) == sorted(int(key[1:7]) for key in kept)
