@@ -5,12 +5,21 @@ the instance), ``_status(call, status)`` and ``_fail(call, time, detail)`` (rais
 
 from __future__ import annotations
 
-from ctypes import byref, c_double, c_uint
+from ctypes import PYFUNCTYPE, byref, c_double, c_uint, c_void_p, cast
 from typing import Callable, Sequence
 
 from fmpy.fmi3 import fmi3Boolean, fmi3Float64
 
-__all__ = ["RawAccess", "Reinitializer"]
+__all__ = ["RawAccess", "Reinitializer", "holding_the_gil"]
+
+
+def holding_the_gil(function):
+    """The ctypes foreign function ``function`` (with its argtypes and restype) called without
+    releasing the GIL: for a call of microseconds, in a process whose other threads take the GIL
+    (a Dask worker's event loop), releasing and taking it back costs more than the call, and on a
+    loaded machine the thread may wait for the GIL a whole time slice of the other thread."""
+    prototype = PYFUNCTYPE(function.restype, *(function.argtypes or ()))
+    return prototype(cast(function, c_void_p).value)
 
 
 class RawAccess:
@@ -105,11 +114,12 @@ class Reinitializer:
     def __init__(self, component: RawAccess):
         self.component = component
         calls = self.calls = component._calls
-        self._reset, self.instance = component._raw(calls["reset"])
-        self._enter = component._raw(calls["enter_init"])[0]
-        self._leave = component._raw(calls["exit_init"])[0]
+        reset, self.instance = component._raw(calls["reset"])
+        self._reset = holding_the_gil(reset)
+        self._enter = holding_the_gil(component._raw(calls["enter_init"])[0])
+        self._leave = holding_the_gil(component._raw(calls["exit_init"])[0])
         self.fmi3 = component.fmi_major == 3
-        self._setup = None if self.fmi3 else component._raw("fmi2SetupExperiment")[0]
+        self._setup = None if self.fmi3 else holding_the_gil(component._raw("fmi2SetupExperiment")[0])
 
     def _check(self, call: str, status: int) -> None:
         if status > 1:  # as FmuComponent.reset and .initialize say it

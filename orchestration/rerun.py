@@ -30,6 +30,7 @@ from .component import INTEGER_TYPES, REAL_TYPES, FmuComponent
 from .master import Master
 from .parameter_types import INT32_MAX, INT32_MIN, convert_parameter
 from .pool import ComponentPool
+from .raw_access import holding_the_gil
 from .system import SystemSpec
 
 __all__ = ["RerunnableSystem"]
@@ -63,6 +64,7 @@ class _Writer:
             if positions:
                 name = component._calls[call]
                 function, instance = component._raw(name)
+                function = holding_the_gil(function)
                 refs = (c_uint * len(positions))(*component.value_references([self.names[i] for i in positions]))
                 self.groups.append((name, function, instance, ctype, refs, positions))
 
