@@ -17,7 +17,13 @@ def holding_the_gil(function):
     """The ctypes foreign function ``function`` (with its argtypes and restype) called without
     releasing the GIL: for a call of microseconds, in a process whose other threads take the GIL
     (a Dask worker's event loop), releasing and taking it back costs more than the call, and on a
-    loaded machine the thread may wait for the GIL a whole time slice of the other thread."""
+    loaded machine the thread may wait for the GIL a whole time slice of the other thread.
+
+    Parameters
+    ----------
+    function : ctypes foreign function
+        An FMI function of a loaded FMU (FMPy's, with its prototype).
+    """
     prototype = PYFUNCTYPE(function.restype, *(function.argtypes or ()))
     return prototype(cast(function, c_void_p).value)
 
