@@ -76,7 +76,7 @@ def c_loop_library() -> tuple[CDLL | None, str]:
     library.plan_run.argtypes = [POINTER(_Op), c_int, POINTER(_Op), c_int, POINTER(c_int), POINTER(c_void_p),
                                  POINTER(c_void_p), c_int,
                                  POINTER(c_double), c_int, c_void_p, c_double, c_double, c_int, c_int, c_int,
-                                 POINTER(_Result)]
+                                 c_int, POINTER(_Result)]
     return library, ""
 
 
@@ -126,14 +126,15 @@ class CLoop:
             op.vrs, op.slots = vr_array, slot_array
         return ops, len(operations)
 
-    def run(self, rows, t0: float, h: float, k_from: int, k_to: int, steps: int) -> int:
-        """Steps ``k_from``..``k_to`` into ``rows`` (a C-contiguous float64 array of steps + 1 rows);
-        returns the rows recorded. Raises the FmuError of the failed call, as the Python loop does.
+    def run(self, rows, t0: float, h: float, k_from: int, k_to: int, steps: int, row_step: int = 0) -> int:
+        """Steps ``k_from``..``k_to`` into ``rows`` (a C-contiguous float64 array of steps - row_step + 1
+        rows, row 0 at step ``row_step``); returns the rows recorded. Raises the FmuError of the failed
+        call, as the Python loop does.
 
         Parameters
         ----------
         rows : numpy.ndarray
-            Result rows to fill [per column], shape (steps + 1, columns), C-contiguous float64.
+            Result rows to fill [per column], shape (steps - row_step + 1, columns), C-contiguous float64.
         t0 : float
             Start time [s].
         h : float
@@ -142,10 +143,12 @@ class CLoop:
             First and last step index.
         steps : int
             Number of steps of the whole run.
+        row_step : int
+            Step index of ``rows[0]`` (0, or the step a run continued from a checkpoint starts at).
         """
         status = self.library.plan_run(self.first, self.n_first, self.plan, self.n_plan, self.step_versions,
                                        self.step_functions, self.instances, len(self.components), self.cache, self.width,
-                                       rows.ctypes.data, t0, h, k_from, k_to, steps, self.result)
+                                       rows.ctypes.data, t0, h, k_from, k_to, steps, row_step, self.result)
         if status:
             self._raise(t0, h)
         return self.result.rows

@@ -1,4 +1,5 @@
-"""The errors of the master: a malformed system, a parameter of the wrong type, a failed FMU.
+"""The errors of the master: a malformed system, a parameter of the wrong type, a failed FMU, a
+checkpoint that cannot be written or continued.
 
 Each derives from :class:`orthoglide_errors.OrthoglideError`.
 """
@@ -9,7 +10,7 @@ from typing import Sequence
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["SpecError", "ParameterTypeError", "FmuError"]
+__all__ = ["SpecError", "ParameterTypeError", "FmuError", "CheckpointError"]
 
 
 class SpecError(OrthoglideError, ValueError):
@@ -45,3 +46,9 @@ class FmuError(OrthoglideError, RuntimeError):
         super().__init__(text)
         self.component, self.call, self.time, self.detail = component, call, time, detail
         self.log = list(log)
+
+
+class CheckpointError(OrthoglideError, ValueError):
+    """A checkpoint cannot be saved or continued: a damaged or foreign file, FMUs other than the
+    checkpoint's, a save time off the grid or outside the run, an FMU that cannot serialize its
+    state (the message names the file or the setting, its value and what is allowed)."""

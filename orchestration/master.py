@@ -19,6 +19,11 @@ built.
 
 Any FMI status worse than Warning stops the run; every instance is terminated and freed, and the
 rows recorded so far are kept in the result together with the error.
+
+Checkpoints (:mod:`.continuation`, docs/checkpoint.md): ``run(save_at=T, on_save=f)`` hands ``f``
+every FMU's serialized state at the point T before its exchange and goes on; ``run(restart=c)``
+restores those states in fresh instances after their initialisation and continues on the same grid
+from T, equal to the uninterrupted run from T on to the bit.
 """
 
 from __future__ import annotations
@@ -29,8 +34,12 @@ from typing import Callable
 
 import numpy as np
 
+from . import continuation
 from .c_loop import CHUNK_STEPS, MAX_VALUES, CLoop, c_loop_library
+from .checkpoint import Checkpoint, grid_step
+from .connections import check_connections
 from .component import REAL_TYPES, FmuComponent, FmuError
+from .fmu_state import require_state_support
 from .interrupts import deferred_interrupt
 from .pool import ComponentPool
 from .results import Recorder, SimulationResult
@@ -41,6 +50,7 @@ __all__ = ["Master", "simulate", "EXCHANGES", "LOOPS"]
 EXCHANGES = ("ordered", "jacobi")
 LOOPS = ("auto", "c", "python")
 Progress = Callable[[int, int], None]
+Saver = Callable[[Checkpoint], None]
 
 
 @dataclass
@@ -115,27 +125,6 @@ class Master:
             else:
                 comp.close()
 
-    def _check_connections(self, components) -> None:
-        for con in self.spec.connections:
-            src, dst = components[con.src_component], components[con.dst_component]
-            try:
-                s, d = src.variable(con.src_variable), dst.variable(con.dst_variable)
-            except KeyError as err:
-                raise SpecError(f"connection {con}: {err.args[0]}") from None
-            if s.causality != "output":
-                raise SpecError(f"connection {con}: {con.src_component}.{con.src_variable} has causality "
-                                f"{s.causality!r}, expected 'output'")
-            if d.causality != "input":
-                raise SpecError(f"connection {con}: {con.dst_component}.{con.dst_variable} has causality "
-                                f"{d.causality!r}, expected 'input'")
-            if s.type not in REAL_TYPES or d.type not in REAL_TYPES:
-                raise SpecError(f"connection {con}: types {s.type} -> {d.type}; only Real (FMI 2) or Float64 "
-                                "(FMI 3) connections are supported")
-            if s.unit and d.unit and s.unit != d.unit:
-                raise SpecError(f"connection {con}: unit {s.unit!r} -> {d.unit!r} do not agree")
-            if not (s.unit and d.unit) and s.unit != d.unit:
-                self.warnings.append(f"connection {con}: unit {s.unit!r} -> {d.unit!r} (one side declares none)")
-
     def _order(self, components) -> list[str]:
         """Topological order of the feedthrough graph; an algebraic loop is an error."""
         needs: dict[str, set[str]] = {name: set() for name in components}
@@ -192,17 +181,30 @@ class Master:
         return ports, columns, units
 
     # -- run -----------------------------------------------------------------------------------
-    def run(self, stop_time: float, start_time: float = 0.0, progress: Progress | None = None) -> SimulationResult:
-        """Simulate from ``start_time`` to ``stop_time`` [s]; never raises for an FMU failure.
+    def run(self, stop_time: float, start_time: float = 0.0, progress: Progress | None = None,
+            save_at: float | None = None, on_save: Saver | None = None,
+            restart: Checkpoint | None = None, application: dict | None = None) -> SimulationResult:
+        """Simulate from ``start_time`` (or ``restart``'s time) to ``stop_time`` [s]; never raises
+        for an FMU failure.
 
         Parameters
         ----------
         stop_time : float
             End of the run [s].
         start_time : float
-            Start of the run [s].
+            Start of the run [s] (t0 of the grid; also for a ``restart``).
         progress : callable or None
             ``progress(step, steps)`` after each step.
+        save_at : float or None
+            Time T [s] on the grid, in [the first recorded time, ``stop_time``], at which
+            ``on_save(checkpoint)`` receives every component's state (before the exchange at T).
+        on_save : callable or None
+            Receives the :class:`~orchestration.checkpoint.Checkpoint` at ``save_at``.
+        restart : Checkpoint or None
+            Continue from this checkpoint of the same system, grid and exchange: the rows start at
+            its time.
+        application : dict or None
+            Stored in the checkpoint as is (what the caller needs to rebuild the system).
         """
         h = self.step_size
         span = stop_time - start_time
@@ -210,20 +212,33 @@ class Master:
         if not (math.isfinite(span) and span > 0 and abs(steps * h - span) <= 1e-9 * max(1.0, span)):
             raise ValueError(f"stop_time - start_time = {span!r} s must be a positive multiple of the "
                              f"step size {h} s")
+        first_step = 0 if restart is None else restart.step
+        save_step = None if save_at is None else grid_step("save_at", save_at, start_time, h, first_step, steps)
+        if (save_step is None) != (on_save is None):
+            raise ValueError("save_at and on_save go together")
         components = self._load()
         result = None
         try:
-            self._check_connections(components)
+            self.warnings += check_connections(self.spec, components)
             for c in self.spec.components:  # every value typed before any FMU is instantiated
                 components[c.name].check_parameters(c.parameters)
+            if save_step is not None:
+                require_state_support(components.values(), f"cannot save the state at t = {save_at!r} s")
             order = self._order(components)
             ports, columns, units = self._ports(components, order)
-            recorder = Recorder(columns, steps + 1)
+            if restart is not None:
+                continuation.check_restart(restart, list(components.values()), start_time, h, self.exchange, steps,
+                                           columns)
+            recorder = Recorder(columns, steps - first_step + 1)
             result = SimulationResult(recorder.columns, recorder.data, {"time": "s", **units}, order,
                                       self.exchange, h, warnings=self.warnings)
+            save = None if save_step is None else (save_step, lambda: on_save(continuation.capture(
+                [p.component for p in ports], save_step, start_time, h, self.exchange, columns, units, application or {})))
             try:
                 self._initialize(ports, start_time, stop_time)
-                self._loop(ports, len(columns), recorder, start_time, steps, progress, result)
+                if restart is not None:
+                    continuation.restore(restart, [p.component for p in ports])
+                self._loop(ports, len(columns), recorder, start_time, steps, progress, result, first_step, save)
             except (FmuError, KeyboardInterrupt) as err:
                 result.error = err
             result.data = recorder.data
@@ -237,21 +252,24 @@ class Master:
             port.component.set_parameters(spec.parameters)
             port.component.initialize(start_time, stop_time)
 
-    def _loop(self, ports, width, recorder, t0, steps, progress, result) -> None:
-        """Run the steps in C or in Python (recorded in ``result.loop``, also if a step fails)."""
+    def _loop(self, ports, width, recorder, t0, steps, progress, result, first_step=0, save=None) -> None:
+        """Run steps ``first_step``..``steps`` in C or in Python (recorded in ``result.loop``, also if a
+        step fails); ``save``: (step, callback) called at that step before its exchange."""
         first = self._operations(ports, "ordered")
         plan = first if self.exchange == "ordered" else self._operations(ports, self.exchange)
         c_loop = self._c_loop(ports, first, plan, width)
         result.loop = "c" if c_loop is not None else "python"
         with deferred_interrupt() as interrupted:  # Ctrl-C stops the loop between steps (.interrupts)
             if c_loop is not None:
-                self._run_in_c(c_loop, recorder, t0, steps, progress, interrupted)
+                self._run_in_c(c_loop, recorder, t0, steps, progress, interrupted, first_step, save)
             else:
-                self._run_in_python(ports, first, plan, width, recorder, t0, steps, progress, interrupted)
+                self._run_in_python(ports, first, plan, width, recorder, t0, steps, progress, interrupted,
+                                    first_step, save)
         if progress is not None:
             progress(steps, steps)
 
-    def _run_in_python(self, ports, first_ops, plan_ops, width, recorder, t0, steps, progress, interrupted) -> None:
+    def _run_in_python(self, ports, first_ops, plan_ops, width, recorder, t0, steps, progress, interrupted,
+                       first_step=0, save=None) -> None:
         """The loop, read top to bottom: exchange, record, step every FMU (``interrupted``: Ctrl-C came)."""
         h = self.step_size
         cache = [0.0] * width
@@ -259,7 +277,10 @@ class Master:
         first = plan if first_ops is plan_ops else [self._action(op, cache) for op in first_ops]
         steppers = [p.component.stepper() for p in ports]
         report_every = max(1, steps // 100)
-        for k in range(steps + 1):
+        save_step, save_now = save or (None, None)
+        for k in range(first_step, steps + 1):
+            if k == save_step:
+                save_now()
             t = t0 + k * h
             for port in ports:
                 port.component.time = t
@@ -287,16 +308,22 @@ class Master:
             return None
         return CLoop(library, first, plan, [p.component for p in ports], width)
 
-    def _run_in_c(self, c_loop, recorder, t0, steps, progress, interrupted) -> None:
-        """The loop in C, in chunks of steps: progress and Ctrl-C (``interrupted``) between chunks."""
+    def _run_in_c(self, c_loop, recorder, t0, steps, progress, interrupted, first_step=0, save=None) -> None:
+        """The loop in C, in chunks of steps: progress and Ctrl-C (``interrupted``) between chunks,
+        and the save at ``save[0]`` (a chunk ends before it)."""
         h = self.step_size
         chunk = max(1, steps // 100) if progress is not None else CHUNK_STEPS
+        save_step, save_now = save or (None, None)
         rows = recorder.buffer()
-        k = 0
+        k = first_step
         try:
             while k <= steps:
+                if k == save_step:
+                    save_now()
                 last = min(steps, k + chunk - 1)
-                c_loop.run(rows, t0, h, k, last, steps)
+                if save_step is not None and k < save_step <= last:
+                    last = save_step - 1
+                c_loop.run(rows, t0, h, k, last, steps, first_step)
                 k = last + 1
                 if interrupted:
                     raise KeyboardInterrupt

@@ -6,8 +6,11 @@
  * inputs of instance i from these slots". This file executes that plan over steps k_from..k_to of
  * the grid t_k = t0 + k*h exactly as Master._loop does (same FMI calls, same order, same values):
  *
- *     for k: plan (the first plan at k = 0), record [t_k, cache] as row k, then, unless k is the
- *            last step, fmi2DoStep(t_k, h) of every instance in order.
+ *     for k: plan (the first plan at k = 0), record [t_k, cache] as row k - row_step, then, unless
+ *            k is the last step, fmi2DoStep(t_k, h) of every instance in order.
+ *
+ * The time is computed from the step index, never accumulated: a run continued from a checkpoint
+ * at step n (row_step = n, its rows start there) steps on the same grid as the uninterrupted run.
  *
  * Nothing is allocated and nothing is printed; the caller (orchestration/c_loop.py) owns every
  * buffer. On a status worse than fmi2Warning the loop stops and reports where (see plan_result). */
@@ -47,7 +50,7 @@ typedef struct {
 } plan_op;
 
 typedef struct {
-    int rows;          /* rows recorded (k_to + 1 on success) */
+    int rows;          /* rows recorded (k_to + 1 - row_step on success) */
     int failed_kind;   /* -1 none, OP_READ / OP_WRITE: failed_index is an operation; FAILED_STEP,
                           FAILED_TERMINATE: failed_index is an instance */
     int failed_index;  /* the operation (in its plan) or the instance (in the step order) */
@@ -104,20 +107,22 @@ static int run_plan(const plan_op *ops, int n_ops, double *cache, int *failed)
     return 0;
 }
 
-/* Steps k_from..k_to (k_to <= steps) of a run of `steps` steps; `rows` holds (steps + 1) rows of
- * (1 + width) doubles (time, then the cache); instance i is FMI step_versions[i]. Returns 0, the
- * failing status, or -1 when an FMI 3.0 instance asked to terminate. */
+/* Steps k_from..k_to (row_step <= k_from, k_to <= steps) of a run of `steps` steps whose rows
+ * start at step row_step; `rows` holds (steps - row_step + 1) rows of (1 + width) doubles (time,
+ * then the cache); instance i is FMI step_versions[i]. Returns 0, the failing status, or -1 when an
+ * FMI 3.0 instance asked to terminate. */
 int plan_run(const plan_op *first, int n_first, const plan_op *plan, int n_plan, const int *step_versions,
              const fmi_function *step_functions, void *const *instances, int n_instances, double *cache, int width,
-             double *rows, double t0, double h, int k_from, int k_to, int steps, plan_result *result)
+             double *rows, double t0, double h, int k_from, int k_to, int steps, int row_step,
+             plan_result *result)
 {
     int k, i, j, status, failed = 0, failed_kind = FAILED_STEP;
     result->failed_kind = -1;
-    result->rows = k_from;
+    result->rows = k_from - row_step;
     for (k = k_from; k <= k_to; k++) {
         const double t = t0 + k * h;
         const plan_op *ops = k ? plan : first;
-        double *row = rows + (size_t)k * (size_t)(width + 1);
+        double *row = rows + (size_t)(k - row_step) * (size_t)(width + 1);
         status = run_plan(ops, k ? n_plan : n_first, cache, &failed);
         if (status) {
             result->failed_kind = ops[failed].kind;
@@ -129,7 +134,7 @@ int plan_run(const plan_op *first, int n_first, const plan_op *plan, int n_plan,
         row[0] = t;
         for (j = 0; j < width; j++)
             row[j + 1] = cache[j];
-        result->rows = k + 1;
+        result->rows = k - row_step + 1;
         if (k == steps)
             break;
         for (i = 0; i < n_instances; i++) {

@@ -216,7 +216,7 @@ static int run(FILE *in)
         return 1;
     memset(cache, 0, sizeof cache);
     status = plan_run(first, n_first, plan, n_plan, versions, step_functions, instances, n_fmus, cache, width, rows,
-                      t0, h, 0, steps, steps, &result);
+                      t0, h, 0, steps, steps, 0, &result);
     for (k = 0; k < result.rows; k++)
         for (j = 0; j <= width; j++)
             printf(j < width ? "%.17g " : "%.17g\n", rows[(size_t)k * (size_t)(width + 1) + (size_t)j]);

@@ -81,6 +81,31 @@ def test_it_carries_everything_it_needs(exported):
     assert info["exchange"] == CONTAINER_EXCHANGE == "ordered" and info["loop_delay_steps"] == 0
 
 
+def test_it_declares_no_fmu_state_and_refuses_a_state_request(exported, tmp_path):
+    """FMPy's container binary implements no FMU state (fmi3GetFMUState answers Error, 'Function is
+    not implemented'): the loop FMU keeps both flags false (docs/hosts/simulink-omsimulator.md)."""
+    from fmpy import extract
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+
+    fmu = exported["ctc_load_clean"]
+    md = read_model_description(str(fmu))
+    assert not md.coSimulation.canGetAndSetFMUstate and not md.coSimulation.canSerializeFMUstate
+    loop = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu), str(tmp_path / "loop")), modelIdentifier="container_fmu",
+                     instanceName="loop")
+    loop.instantiate()
+    try:
+        loop.enterInitializationMode()
+        loop.exitInitializationMode()
+        with pytest.raises(FMICallException) as err:
+            loop.getFMUState()
+        assert err.value.status == 3  # fmi3Error
+        loop.doStep(0.0, 0.0025)  # and the loop goes on
+    finally:
+        loop.terminate()
+        loop.freeInstance()
+
+
 @pytest.mark.parametrize("key", SCENARIOS)
 def test_equals_our_master_with_the_ordered_exchange(exported, native_fmi3_fmu_dir, key):
     container = simulate_fmu(str(exported[key]))

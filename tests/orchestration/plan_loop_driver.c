@@ -98,11 +98,11 @@ static int run(int fail_at, int accumulator_fmi, plan_result *result, double row
     plan[2] = (plan_op){OP_READ, accumulator_fmi, get, &accumulator, 1, out_vr, accumulator_slot};
     /* two chunks, as the master calls it */
     status = plan_run(plan, 3, plan, 3, versions, steps, instances, 2, cache, WIDTH, &rows[0][0], 0.0, 0.1, 0, 19,
-                      STEPS, result);
+                      STEPS, 0, result);
     if (status)
         return status;
     return plan_run(plan, 3, plan, 3, versions, steps, instances, 2, cache, WIDTH, &rows[0][0], 0.0, 0.1, 20, STEPS,
-                    STEPS, result);
+                    STEPS, 0, result);
 }
 
 /* the rows of a clean run: row k holds t_k, the counter and the accumulator before step k */

@@ -66,11 +66,13 @@ def _parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = _parse(parser, argv)
     except ValueError as err:
         print(f"orthoglide: error: {err}", file=sys.stderr)
         return 2
+    args.argv = argv  # which options were given (run --restart refuses most)
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

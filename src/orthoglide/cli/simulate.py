@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from orthoglide_control.sampling import SAMPLE_TIME
 
 from ..progress import progress_callback
 from .argtypes import compact, number
-from .scenario_options import add_scenario_options, scenario_from_args
+from .checkpoint_options import add_checkpoint_options, checkpoint_settings
+from .scenario_options import add_scenario_options
 
 __all__ = ["add_run_parser"]
 
@@ -18,15 +20,34 @@ __all__ = ["add_run_parser"]
 def _cmd_run(args: argparse.Namespace) -> int:
     from ..simulation.runner import RunFailed, run_scenario
 
-    scenario = scenario_from_args(args)
+    settings = checkpoint_settings(args, _run_parser)
     try:
-        result = run_scenario(scenario, args.out, progress=progress_callback("run"))
+        result = run_scenario(settings.pop("scenario"), args.out, progress=progress_callback("run"), **settings)
     except RunFailed as err:
         print(f"orthoglide run: simulation failed: {err}", file=sys.stderr)
+        saved = settings["save_at"] is not None and Path(args.state_out).is_file()
+        if settings["save_at"] is not None:
+            print(f"orthoglide run: the state at {settings['save_at']:g} s was {'' if saved else 'not '}saved "
+                  f"into {args.state_out}", file=sys.stderr)
         return 1
+    restarted = f", continued from {args.restart}" if args.restart else ""
     print(f"wrote {args.out} ({len(result.data)} rows, {result.exchange} exchange, order "
-          f"{' -> '.join(result.order)})")
+          f"{' -> '.join(result.order)}{restarted})")
+    if settings["save_at"] is not None:
+        print(f"saved every FMU's state at t = {settings['save_at']:g} s into {args.state_out}")
     return 0
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    add_scenario_options(p)
+    p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
+    add_checkpoint_options(p)
+    return p
+
+
+def _run_parser() -> argparse.ArgumentParser:
+    """A parser of ``run``'s options alone (which of them a command line gives)."""
+    return _add_run_options(argparse.ArgumentParser(prog="orthoglide run", add_help=False))
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -48,8 +69,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def add_run_parser(sub) -> None:
     """Register ``run`` and ``simulate`` on an argparse ``subparsers`` object."""
     p = sub.add_parser("run", help="simulate one closed-loop scenario and write a result CSV")
-    add_scenario_options(p)
-    p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
+    _add_run_options(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("simulate", help="co-simulate a system description (JSON: components with FMU "

@@ -1,4 +1,5 @@
-"""Run one scenario through the FMPy master and write its CSV with a JSON side-car."""
+"""Run one scenario through the FMPy master and write its CSV with a JSON side-car; save a
+checkpoint on the way, or continue one (:mod:`.checkpoints`)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 from orchestration import ComponentPool, FmuError, Master, SimulationResult
+from orchestration.checkpoint import Checkpoint, write_checkpoint
 from orchestration.results import ensure_writable_folder
 
 from .scenarios import SAMPLE_TIME, Scenario, build_system
@@ -39,9 +41,12 @@ def provenance(spec, fmu_dir: str) -> dict:
 
 def run_scenario(scenario: Scenario, out: str | Path | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 reuse_extraction: bool = False, pool: ComponentPool | None = None) -> SimulationResult:
+                 reuse_extraction: bool = False, pool: ComponentPool | None = None,
+                 save_at: float | None = None, state_out: str | Path | None = None,
+                 restart: Checkpoint | None = None, record: dict | None = None) -> SimulationResult:
     """Simulate ``scenario``; write ``out`` (CSV) and ``out.json`` if given, also on failure.
     ``pool``: take the loaded FMUs from it and give them back (:class:`~orchestration.ComponentPool`).
+    ``save_at`` [s], ``state_out``, ``restart``, ``record``: as :func:`run_system`.
 
     Raises
     ------
@@ -52,14 +57,22 @@ def run_scenario(scenario: Scenario, out: str | Path | None = None,
     sidecar = {"scenario": {k: (dict(v) if k == "params" else v) for k, v in asdict(scenario).items()},
                "seed": scenario.seed}
     return run_system(spec, stop, SAMPLE_TIME, scenario.exchange, out, progress, sidecar,
-                      fmu_dir=scenario.fmu_dir, reuse_extraction=reuse_extraction, pool=pool)
+                      fmu_dir=scenario.fmu_dir, reuse_extraction=reuse_extraction, pool=pool,
+                      save_at=save_at, state_out=state_out, restart=restart, record=record)
 
 
 def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", out: str | Path | None = None,
                progress: Callable[[int, int], None] | None = None, sidecar: dict | None = None,
                fmu_dir: str = "fmus", reuse_extraction: bool = False,
-               pool: ComponentPool | None = None) -> SimulationResult:
+               pool: ComponentPool | None = None, save_at: float | None = None,
+               state_out: str | Path | None = None, restart: Checkpoint | None = None,
+               record: dict | None = None) -> SimulationResult:
     """Simulate a :class:`~orchestration.SystemSpec`; write ``out`` (and ``out.json``) also on failure.
+
+    With ``save_at`` (a time [s] on the grid) every FMU's state at that time is written into the
+    checkpoint file ``state_out`` with ``record`` (what rebuilds the system) as soon as the run
+    passes it; with ``restart`` the run continues that checkpoint, its rows from the checkpoint's
+    time on.
 
     Raises
     ------
@@ -71,12 +84,21 @@ def run_system(spec, stop: float, step_size: float, exchange: str = "ordered", o
     """
     if out is not None:
         ensure_writable_folder(Path(out).parent)
+    on_save = None
+    if save_at is not None:
+        ensure_writable_folder(Path(state_out).parent)
+        on_save = lambda checkpoint: write_checkpoint(state_out, checkpoint)  # noqa: E731
     try:
-        result = Master(spec, step_size, exchange, reuse_extraction, pool).run(stop, progress=progress)
+        result = Master(spec, step_size, exchange, reuse_extraction, pool).run(
+            stop, progress=progress, save_at=save_at, on_save=on_save, restart=restart, application=record)
     except FmuError as err:  # an FMU that cannot even be loaded: nothing was simulated, a usage error
         raise RunRejected(str(err)) from None
     if out is not None:
         meta = {"system": spec.to_dict(), "stop_time_s": stop, **provenance(spec, fmu_dir), **(sidecar or {})}
+        if save_at is not None:
+            meta["state_saved"] = {"file": str(state_out), "time_s": save_at}
+        if restart is not None:
+            meta["restarted_from"] = {"time_s": restart.time, "step_index": restart.step}
         result.write(out, meta)
     if not result.ok:
         if isinstance(result.error, KeyboardInterrupt):
