@@ -2,7 +2,7 @@
 set and free to restore it (FMI 2.0 ``fmi2GetFMUstate`` ... ``fmi2DeSerializeFMUstate``, FMI 3.0
 ``fmi3GetFMUState`` ... ``fmi3DeserializeFMUState``).
 
-The bytes are the FMU's own serialized format, opaque to the master; a
+The bytes are the FMU's own serialized format, opaque to the master (ours: docs/fmu-state.md); a
 failed call raises :class:`~orchestration.errors.FmuError` with the FMU's log, as every other call
 of :class:`~orchestration.component.FmuComponent`.
 """
