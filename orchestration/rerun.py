@@ -27,6 +27,7 @@ import numpy as np
 
 from .c_loop import c_loop_library
 from .component import INTEGER_TYPES, REAL_TYPES, FmuComponent
+from .connections import check_connections
 from .master import Master
 from .parameter_types import INT32_MAX, INT32_MIN, convert_parameter
 from .pool import ComponentPool
@@ -115,7 +116,7 @@ class RerunnableSystem:
         self._fresh = True
         self.components = self.master._load()
         try:
-            self.master._check_connections(self.components)
+            self.master.warnings += check_connections(spec, self.components)
             order = self.master._order(self.components)
             self.ports, columns, _ = self.master._ports(self.components, order)
             self.columns = ["time", *columns]
