@@ -84,8 +84,20 @@ def test_the_c_loop_is_clean_under_the_sanitizers(tmp_path):
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout + done.stderr
 
 
+@pytest.fixture
+def python_sigint_handler():
+    """Python's own SIGINT handler for the test: a test run started in the background by a shell
+    without job control inherits SIGINT ignored, and the master rightly keeps a handler it did not
+    install (orchestration.interrupts)."""
+    import signal
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.mark.parametrize("loop", ["c", "python"])
-def test_ctrl_c_stops_either_loop_with_a_keyboard_interrupt(flavour_dir, loop):
+def test_ctrl_c_stops_either_loop_with_a_keyboard_interrupt(flavour_dir, loop, python_sigint_handler):
     """SIGINT during a run ends it with KeyboardInterrupt and the rows so far, whatever code the
     signal lands in (a pythonfmu FMU's own Python code turned it into an FMI error before)."""
     import os
