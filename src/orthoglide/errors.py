@@ -10,11 +10,15 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["BuildError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "HostUnsupported", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
+__all__ = ["BuildError", "DesignSettingError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "HostUnsupported", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
 
 
 class BuildError(OrthoglideError, RuntimeError):
     """An FMU could not be built or does not validate."""
+
+
+class DesignSettingError(OrthoglideError, ValueError):
+    """A design setting is unknown or out of range, or the settings do not fit together."""
 
 
 class ScenarioError(OrthoglideError, ValueError):

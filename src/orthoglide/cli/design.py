@@ -9,7 +9,6 @@ Register it in a parent parser with :func:`add_design_parser`; the handler is :f
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
@@ -179,13 +178,12 @@ def run_design(args) -> int:
     except ValueError as exc:  # settings that do not fit together (e.g. N2 < N1): a usage error
         print(f"design {args.controller}: error: {exc}", file=sys.stderr)
         return 2
-    ana = analyse(rst, delay=args.loop_delay_steps)
     if args.json:
-        data = rst.to_dict()
-        data.update(ana.to_dict())
-        text = json.dumps(data, indent=2, allow_nan=False, default=str) + "\n"
+        from ..api.tools import design_json
+
+        text = design_json(rst, args.loop_delay_steps)
     else:
-        text = _summary(rst, ana)
+        text = _summary(rst, analyse(rst, delay=args.loop_delay_steps))
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:
             fh.write(text)

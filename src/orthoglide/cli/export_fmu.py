@@ -19,7 +19,8 @@ __all__ = ["add_export_fmu_parser"]
 def _cmd_export_fmu(args: argparse.Namespace) -> int:
     from native_fmus.fmi3 import FMI3_FOLDER
 
-    from ..interop.container import CONTAINER_EXCHANGE, ContainerError, export_fmu
+    from ..api.tools import export_fmu
+    from ..interop.container import CONTAINER_EXCHANGE, ContainerError
 
     if args.flavour != "native":
         print(f"orthoglide export-fmu: error: --flavour {args.flavour}: the closed-loop FMU holds the native "
@@ -28,7 +29,7 @@ def _cmd_export_fmu(args: argparse.Namespace) -> int:
     args.exchange = CONTAINER_EXCHANGE
     scenario = scenario_from_args(args).replace(fmu_dir=str(Path(args.fmus) / FMI3_FOLDER))
     try:
-        path = export_fmu(scenario, args.out)
+        path = export_fmu(args.out, scenario, fmus=args.fmus)
     except ContainerError as err:
         print(f"orthoglide export-fmu: error: {err}", file=sys.stderr)
         return 2

@@ -16,11 +16,11 @@ __all__ = ["add_export_ssp_parser", "add_host_run_parser"]
 
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
-    from ..interop.ssp import HOST_EXCHANGE, export_ssp
+    from ..api.tools import export_ssp
+    from ..interop.ssp import HOST_EXCHANGE
 
     args.exchange = HOST_EXCHANGE[args.host]
-    scenario = scenario_from_args(args)
-    path = export_ssp(scenario, args.out, host=args.host)
+    path = export_ssp(args.out, scenario_from_args(args), host=args.host)
     print(f"wrote {path} for {args.host} ({HOST_EXCHANGE[args.host]} exchange: controllers' "
           f"loop_delay_steps = {1 if HOST_EXCHANGE[args.host] == 'jacobi' else 0} unless overridden)")
     return 0

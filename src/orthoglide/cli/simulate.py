@@ -18,11 +18,17 @@ __all__ = ["add_run_parser"]
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from ..api.run import run
     from ..simulation.runner import RunFailed, run_scenario
 
     settings = checkpoint_settings(args, _run_parser)
+    checkpointing = settings["save_at"] is not None or args.restart is not None
     try:
-        result = run_scenario(settings.pop("scenario"), args.out, progress=progress_callback("run"), **settings)
+        if checkpointing:  # the checkpoint path: its rows start at T, no noise-free twin lines up
+            result = run_scenario(settings.pop("scenario"), args.out, progress=progress_callback("run"), **settings)
+        else:
+            result = run(settings["scenario"], out=args.out, progress=progress_callback("run"))
+            result.save_metrics()  # the noise-free twin it needs may fail too
     except RunFailed as err:
         print(f"orthoglide run: simulation failed: {err}", file=sys.stderr)
         saved = settings["save_at"] is not None and Path(args.state_out).is_file()
@@ -30,17 +36,48 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"orthoglide run: the state at {settings['save_at']:g} s was {'' if saved else 'not '}saved "
                   f"into {args.state_out}", file=sys.stderr)
         return 1
-    restarted = f", continued from {args.restart}" if args.restart else ""
-    print(f"wrote {args.out} ({len(result.data)} rows, {result.exchange} exchange, order "
-          f"{' -> '.join(result.order)}{restarted})")
-    if settings["save_at"] is not None:
-        print(f"saved every FMU's state at t = {settings['save_at']:g} s into {args.state_out}")
+    if checkpointing:
+        restarted = f", continued from {args.restart}" if args.restart else ""
+        print(f"wrote {args.out} ({len(result.data)} rows, {result.exchange} exchange, order "
+              f"{' -> '.join(result.order)}{restarted})")
+        if settings["save_at"] is not None:
+            print(f"saved every FMU's state at t = {settings['save_at']:g} s into {args.state_out}")
+        return 0
+    _report_run(args, result)
     return 0
+
+
+def _report_run(args: argparse.Namespace, result) -> None:
+    """What ``run`` prints: a line and the metrics table, the JSON of ``--json``, or nothing."""
+    import json
+
+    from ..analysis.run_summary import format_summary
+
+    if args.quiet:
+        return
+    metrics = result.sidecar["metrics"]
+    if args.json:
+        print(json.dumps({"csv": str(args.out), "rows": len(result.data), "metrics": metrics}, indent=2))
+        return
+    side = result.sidecar
+    print(f"wrote {args.out} ({len(result.data)} rows, {side['exchange']} exchange, order "
+          f"{' -> '.join(side['order'])})")
+    window = metrics["motion_window_s"]
+    where = f"over the motion, t = {window[0]:g} .. {window[1]:g} s" if window else "over the whole run"
+    print(f"metrics {where}; force noise against the same run without sensor noise"
+          + (f"; load step at {metrics['load_time_s']:g} s" if metrics["load_time_s"] is not None else ""))
+    print(format_summary(result.metrics()))
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     add_scenario_options(p)
-    p.add_argument("--out", required=True, help="result CSV (a JSON side-car is written beside it)")
+    p.add_argument("--out", required=True, help="result CSV (a JSON side-car, with the metrics, is written "
+                   "beside it)")
+    shown = p.add_mutually_exclusive_group()
+    shown.add_argument("--quiet", action="store_true", help="print nothing (the metrics still go into the "
+                       "side-car)")
+    shown.add_argument("--json", action="store_true", help="print the metrics as JSON (for scripts) instead of "
+                       "the table")
     add_checkpoint_options(p)
     return p
 
@@ -68,7 +105,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def add_run_parser(sub) -> None:
     """Register ``run`` and ``simulate`` on an argparse ``subparsers`` object."""
-    p = sub.add_parser("run", help="simulate one closed-loop scenario and write a result CSV")
+    p = sub.add_parser("run", help="simulate one closed-loop scenario, write a result CSV and print its metrics",
+                       description="Simulate one closed-loop scenario (trajectory -> controller -> plant), "
+                       "write the result CSV and its JSON side-car, and print the metrics per axis and in "
+                       "total: RMSE (the paper's eq. 22) and peak joint error [mm] over the motion, RMS "
+                       "force noise (against the same run without sensor noise, simulated too) and peak "
+                       "force [N], and after a step load its peak error [mm] and settling time [s].")
     _add_run_options(p)
     p.set_defaults(func=_cmd_run)
 
