@@ -15,7 +15,7 @@ COMPILE    = $(LOCK_VENV)/bin/pip-compile --quiet --generate-hashes --allow-unsa
 # the check that every built-in design is what the committed one says, run after an upgrade
 DESIGN_CHECK ?= tests/control/test_builtin_designs.py
 
-.PHONY: all venv fmus system-deps test test-baseline-cpu reproduce references designs lock upgrade lock-tool clean
+.PHONY: all venv fmus system-deps test test-baseline-cpu reproduce references designs lock upgrade lock-tool docs clean
 
 all: fmus
 
@@ -95,6 +95,11 @@ lock upgrade: $(LOCK_VENV)/.installed
 lock-tool: $(LOCK_VENV)/.installed
 	$(COMPILE) -o $(LOCK_TOOL) requirements/lock-tool.in
 	$(MAKE) $(LOCK_VENV)/.installed
+
+# the documentation site: runs every example (examples/) for its figure, then Sphinx with warnings as
+# errors and a check of every internal link -> build/docs/html/index.html (opens from disk)
+docs: fmus
+	$(PY) scripts/build_docs.py --out build/docs --run-examples --strict --fmus fmus
 
 clean:
 	rm -rf fmus/*.fmu fmus/manifest.json fmus/native fmus/native-fmi3 results .pytest_cache

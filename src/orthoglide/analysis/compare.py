@@ -16,7 +16,7 @@ __all__ = ["ColumnComparison", "compare_files", "CompareError", "load_result"]
 
 @dataclass(frozen=True)
 class ColumnComparison:
-    """Result for one column: largest |a - b|, the tolerance at that sample, tube outliers."""
+    """Result for one column: largest ``|a - b|``, the tolerance at that sample, tube outliers."""
 
     column: str
     max_abs_deviation: float

@@ -220,7 +220,7 @@ class Run:
         return side
 
     # -- figures and files -----------------------------------------------------------------------
-    def plot(self, out: str | Path | None = None, others: Iterable["Run"] = ()):
+    def plot(self, out: str | Path | None = None, others: Iterable["Run"] = (), labels: Iterable[str] | None = None):
         """The run's figure: joint tracking errors [mm], forces [N] and platform path against the
         reference [mm], with ``others`` overlaid (the figure of ``orthoglide plot``).
 
@@ -229,7 +229,9 @@ class Run:
         out : str or pathlib.Path or None
             Write the figure there (``.png``, ``.svg`` or ``.pdf``).
         others : iterable of Run
-            More runs drawn on the same axes, each labelled by :attr:`label`.
+            More runs drawn on the same axes.
+        labels : iterable of str or None
+            The legend of this run and of ``others``, in order (default: each run's :attr:`label`).
 
         Returns
         -------
@@ -239,7 +241,10 @@ class Run:
         from ..analysis.run_plots import plot_runs, save_figure
 
         runs = [self, *others]
-        fig = plot_runs({label: r.data for label, r in zip(unique_labels(runs), runs)})
+        names = unique_labels(runs) if labels is None else [str(x) for x in labels]
+        if len(names) != len(runs) or len(set(names)) != len(names):
+            raise ScenarioError(f"labels = {names!r}: one distinct label per run is needed ({len(runs)} runs)")
+        fig = plot_runs(dict(zip(names, (r.data for r in runs))))
         if out is not None:
             save_figure(fig, out)
         return fig
