@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["BuildError", "DesignSettingError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "CompareError", "SspError", "ContainerError", "HostError", "HostUnsupported", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
+__all__ = ["BuildError", "DesignSettingError", "ScenarioError", "RunRejected", "RunFailed", "MissingColumnsError", "FigureError", "CompareError", "SspError", "ContainerError", "HostError", "HostUnsupported", "MonteCarloError", "ClusterError", "SchedulerLost", "WorkerEnvironmentError", "ReferenceRunError"]
 
 
 class BuildError(OrthoglideError, RuntimeError):
@@ -35,6 +35,10 @@ class RunFailed(OrthoglideError, RuntimeError):
 
 class MissingColumnsError(OrthoglideError, ValueError):
     """A result DataFrame lacks columns that a metric or plot needs."""
+
+
+class FigureError(OrthoglideError, ValueError):
+    """A figure cannot be drawn or written (no run, an empty run, a file type that is not offered)."""
 
 
 class CompareError(OrthoglideError, ValueError):

@@ -82,3 +82,19 @@ def test_to_csv_and_from_csv_keep_data_units_scenario_and_metrics(fmu_dir, tmp_p
     assert (back.data.to_numpy() == r.data.to_numpy()).all()
     assert back.sidecar["metrics"]["total"]["rmse_m"] == metrics.loc["total", "rmse_m"]
     assert "RMSE eq.22 [mm]" in repr(metrics) and "total" in repr(metrics)
+
+
+def test_montecarlo_and_design_refuse_bad_settings_with_the_cli_messages(tmp_path):
+    from orthoglide.campaigns.montecarlo import MonteCarloError
+    from orthoglide.errors import DesignSettingError
+
+    with pytest.raises(MonteCarloError, match=r"--samples = 0 must be an integer >= 1"):
+        orthoglide.montecarlo(0, out=tmp_path / "mc", progress=False)
+    with pytest.raises(MonteCarloError, match="unexpected keyword argument 'sample_size'"):
+        orthoglide.montecarlo(2, out=tmp_path / "mc", sample_size=3)
+    with pytest.raises(MonteCarloError, match="flavour = 'c'"):
+        orthoglide.montecarlo(2, flavour="c")
+    with pytest.raises(DesignSettingError, match=r"design gpc: unknown setting\(s\) \['omega'\]"):
+        orthoglide.design("gpc", omega=3.0)
+    rst = orthoglide.design("ctc", omega_r=60.0, out=tmp_path / "ctc.json")
+    assert rst.design["omega_r"] == 60.0 and '"omega_r": 60.0' in (tmp_path / "ctc.json").read_text()

@@ -16,6 +16,7 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..errors import FigureError
 from .metrics import AXES, TIME, force_columns, q_columns, q_ref_columns, require_columns, tracking_errors
 
 __all__ = ["FIGURE_FORMATS", "plot_runs", "plot_difference", "save_figure", "difference_columns"]
@@ -46,12 +47,12 @@ def save_figure(fig: Figure, out: str | Path) -> Path:
 
     Raises
     ------
-    ValueError
+    FigureError
         For another suffix.
     """
     path = Path(out)
     if path.suffix.lower() not in FIGURE_FORMATS:
-        raise ValueError(f"figure file {path}: the suffix must be one of {', '.join(FIGURE_FORMATS)}, "
+        raise FigureError(f"figure file {path}: the suffix must be one of {', '.join(FIGURE_FORMATS)}, "
                          f"got {path.suffix or 'none'!r}")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format=path.suffix.lower()[1:], dpi=_DPI, metadata=_metadata(path.suffix.lower()))
@@ -81,11 +82,11 @@ def plot_runs(runs: Mapping[str, pd.DataFrame]) -> Figure:
         The figure.
     """
     if not runs:
-        raise ValueError("need at least one run, got none")
+        raise FigureError("need at least one run, got none")
     for name, df in runs.items():
         require_columns(df, [TIME, *q_ref_columns(), *q_columns(), *force_columns()], f"run {name!r}")
         if len(df) == 0:
-            raise ValueError(f"run {name!r} is empty")
+            raise FigureError(f"run {name!r} is empty")
     with_path = all(set(_PATH) <= set(df.columns) for df in runs.values())
     fig = _figure(13.0 if with_path else 9.0, 7.5)
     mosaic = [[f"e{i}", f"f{i}"] + (["path"] if with_path else []) for i in AXES]
@@ -160,7 +161,7 @@ def plot_difference(a: pd.DataFrame, b: pd.DataFrame, columns: Sequence[str], la
         The figure.
     """
     if not columns:
-        raise ValueError("no column to draw")
+        raise FigureError("no column to draw")
     require_columns(a, [TIME, *columns], labels[0])
     require_columns(b, [TIME, *columns], labels[1])
     units = units or {}
