@@ -88,3 +88,9 @@ def test_help_says_what_the_tool_is_in_plain_words(capsys):
     text = capsys.readouterr().out
     assert "parallel robot" in text and "orthoglide run --controller rgpc" in text
     assert "``" not in text and ":mod:" not in text
+    for command in ("build", "design", "run", "simulate", "plot", "compare", "campaign", "export-ssp", "host-run",
+                    "export-fmu", "references"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        text = capsys.readouterr().out
+        assert "``" not in text and ":mod:" not in text and ":func:" not in text, command

@@ -54,7 +54,10 @@ _MAX_HORIZON = PREVIEW_STEPS_RANGE[1]  # [samples]: the largest preview_steps th
 def add_design_parser(subparsers) -> argparse.ArgumentParser:
     """Register the ``design`` sub-command on an argparse ``subparsers`` object."""
     p = subparsers.add_parser("design", help="design an RST outer loop (CTC, GPC, RGPC) and check it",
-                              description=__doc__.splitlines()[0])
+                              description="Design an RST outer loop (CTC, GPC or RGPC, the paper's tuning unless an "
+                              "option changes it), check its stability on the linear model and print it, or "
+                              "write it as JSON for a controller FMU's rst_file; without tuning options, the "
+                              "committed built-in design.")
     p.add_argument("controller", nargs="?", choices=("ctc", "gpc", "rgpc"),
                    help="design method; without tuning options the committed built-in design is shown")
     p.add_argument("--update-builtins", action="store_true",
