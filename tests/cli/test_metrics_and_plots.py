@@ -42,6 +42,14 @@ def test_run_prints_the_metrics_table_and_json_the_same_values(fmu_dir, tmp_path
     assert capsys.readouterr().out == ""
 
 
+def test_a_run_that_ends_before_the_motion_is_measured_whole(fmu_dir, tmp_path, capsys):
+    out = tmp_path / "short.csv"
+    assert main(["run", "--controller", "ctc", "--stop-time", "0.02", "--fmus", str(fmu_dir), "--out", str(out)]) == 0
+    assert "metrics over the whole run" in capsys.readouterr().out
+    assert main(["run", "--controller", "ctc", "--stop-time", "0.02", "--load-mass", "1", "--load-time", "0.5",
+                 "--fmus", str(fmu_dir), "--out", str(out), "--quiet"]) == 0  # the step comes after the record
+
+
 def test_plot_overlays_runs_with_legends_from_their_sidecars(two_runs, tmp_path, capsys):
     for suffix in ("png", "svg", "pdf"):
         fig = tmp_path / f"both.{suffix}"

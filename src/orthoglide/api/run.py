@@ -157,8 +157,8 @@ class Run:
 
     def windows(self) -> tuple[float | None, float | None, float | None]:
         """``(t_start, t_end, load_time)`` [s] of :meth:`metrics`: the motion of the figure, up to the
-        end of the record (None, None for a hold or without a scenario), and the time of the step
-        load (None: no load)."""
+        end of the record (None, None for a hold, a record that ends before the motion, or without a
+        scenario), and the time of the step load (None: no load, or none within the record)."""
         s = self.scenario
         if s is None:
             return None, None, None
@@ -166,10 +166,11 @@ class Run:
 
         traj = reference_trajectory(s)
         last = float(self.data["time"].iloc[-1])
-        start, end = (traj.start_delay, min(traj.end_time, last)) if traj.duration > 0 else (None, None)
+        moves = traj.duration > 0 and last > traj.start_delay  # a record that ends before the motion: all of it
+        start, end = (traj.start_delay, min(traj.end_time, last)) if moves else (None, None)
         mass = float(s.params.get("plant.load_mass", s.load_mass))
         load_time = float(s.params.get("plant.load_time", s.load_time))
-        return start, end, (load_time if mass > 0 else None)
+        return start, end, (load_time if mass > 0 and load_time <= last else None)  # a step after the record: none
 
     def metrics(self):
         """The run's metrics per axis (``x``, ``y``, ``z``) and in total.
