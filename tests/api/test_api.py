@@ -96,5 +96,8 @@ def test_montecarlo_and_design_refuse_bad_settings_with_the_cli_messages(tmp_pat
         orthoglide.montecarlo(2, flavour="c")
     with pytest.raises(DesignSettingError, match=r"design gpc: unknown setting\(s\) \['omega'\]"):
         orthoglide.design("gpc", omega=3.0)
+    from orthoglide_control.builtin import builtin_design
+
+    assert orthoglide.design("rgpc").R == builtin_design("rgpc").R  # the committed design, as the FMUs carry
     rst = orthoglide.design("ctc", omega_r=60.0, out=tmp_path / "ctc.json")
     assert rst.design["omega_r"] == 60.0 and '"omega_r": 60.0' in (tmp_path / "ctc.json").read_text()

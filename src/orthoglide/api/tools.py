@@ -16,7 +16,8 @@ __all__ = ["design", "design_json", "compare", "montecarlo", "export_ssp", "expo
 
 
 def design(controller: str, loop_delay_steps: int = 0, out: str | Path | None = None, **settings):
-    """Design and check one of the paper's RST outer loops (``orthoglide design``).
+    """Design and check one of the paper's RST outer loops (``orthoglide design``); without
+    ``settings``, the committed built-in design the controller FMUs carry.
 
     Parameters
     ----------
@@ -43,11 +44,15 @@ def design(controller: str, loop_delay_steps: int = 0, out: str | Path | None = 
     UnstableDesignError, YoulaDesignError
         The design is unstable, or the RGPC templates are infeasible.
     """
+    from orthoglide_control.builtin import builtin_design
     from orthoglide_control.designs import design as make_design
     from orthoglide_errors import OrthoglideError
 
     try:
-        rst = make_design(controller, loop_delay_steps, **settings)
+        if settings:
+            rst = make_design(controller, loop_delay_steps, **settings)
+        else:  # the committed design, as `orthoglide design` without tuning options
+            rst = builtin_design(controller, loop_delay_steps)
     except OrthoglideError:
         raise
     except (ValueError, TypeError) as err:
