@@ -15,13 +15,15 @@
 #   qemu-user             qemu-aarch64 runs the aarch64-linux binaries of the FMI 3.0 FMUs in a small
 #   libc6-arm64-cross     aarch64 C host (tests/native/platforms/test_aarch64.py); the cross libc is
 #                         that host's glibc (qemu-aarch64 -L /usr/aarch64-linux-gnu).
+#   diffoscope-minimal    says what differs when two builds of one commit give different FMU bytes
+#                         (tests/native/builds/test_reproducible_bytes.py, docs/design.md).
 # Idempotent and fast when everything is present (one dpkg query, no network). Installs with apt-get
 # only when running as root on a Debian/Ubuntu system; otherwise prints what to install and exits 0,
 # so that `make test` still runs (the ecos tests then skip and say why).
 set -euo pipefail
 
 PACKAGES=(libtbb12 unzip gcc libc6-dev cmake gcc-mingw-w64-x86-64 wine64 g++ patch valgrind qemu-user
-          libc6-arm64-cross)
+          libc6-arm64-cross diffoscope-minimal)
 if ! "${PYTHON:-python3}" -c 'import os, sys, sysconfig
 sys.exit(not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null; then
     PACKAGES+=(python3-dev)

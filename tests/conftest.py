@@ -17,6 +17,7 @@ def _build_is_current() -> bool:
     from orthoglide.build import FMU_SOURCES, build_hash
     from native_fmus.ls_ref import references_hash
     from orthoglide.environment import lock_sha256
+    from native_fmus.reproducible import source_date_epoch
 
     manifest = FMU_DIR / "manifest.json"
     if not manifest.exists():
@@ -27,6 +28,8 @@ def _build_is_current() -> bool:
     if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
         return False
     if data.get("lock", {}).get("sha256") != lock_sha256():  # made in another environment than the lock's
+        return False
+    if data.get("source_date_epoch") != source_date_epoch():  # their date: a new commit dates them anew
         return False
     return all((FMU_DIR / f"{s.model_identifier}.fmu").exists() for s in FMU_SOURCES)
 

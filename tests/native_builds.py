@@ -14,6 +14,7 @@ def native_build_is_current(fmu_dir: Path, folder: str) -> bool:
     from native_fmus import NATIVE_MODELS, native_source_hash
     from native_fmus.compiler import MINGW
     from native_fmus.ls_ref import references_hash
+    from native_fmus.reproducible import source_date_epoch
 
     manifest = fmu_dir / folder / "manifest.json"
     python_manifest = fmu_dir / "manifest.json"
@@ -23,6 +24,8 @@ def native_build_is_current(fmu_dir: Path, folder: str) -> bool:
     if data.get("native_source_hash") != native_source_hash():
         return False
     if data.get("references_hash") != references_hash():  # the FMUs ship references/ (FMI-LS-REF)
+        return False
+    if data.get("source_date_epoch") != source_date_epoch():  # their date: a new commit dates them anew
         return False
     twins = json.loads(python_manifest.read_text())
     if data.get("source_hash") != twins.get("source_hash") or data.get("twins_build_hash") != twins.get("build_hash"):

@@ -6,13 +6,17 @@ For each entry of :data:`native_fmus.models.NATIVE_MODELS`:
 2. stage ``sources/``: the shared FMI 2 layer, the common C, the model's folder, the generated
    ``variables.h`` and ``robot_parameters.h`` (:mod:`native_fmus.robot_constants`), FMPy's FMI 2
    headers and a README with the compiler line;
-3. compile the binary of every target of the variant (:mod:`native_fmus.platforms`: linux64
+3. write the modelDescription (the twin's, with its own GUID and ``<SourceFiles>``) and
+   ``resources/orthoglide_build.json`` (the twin's source hash, plus the hash of the C sources);
+4. add the model's reference results (FMI-LS-REF, :mod:`native_fmus.ls_ref`) in ``extra/``;
+5. derive the GUID from all of that and the compilers' versions
+   (:func:`native_fmus.reproducible.content_token`) and write it into ``variables.h`` and the
+   modelDescription;
+6. compile the binary of every target of the variant (:mod:`native_fmus.platforms`: linux64
    with zig for glibc >= 2.17 and, when mingw-w64 is installed, win64); a failed compile fails the
    build;
-4. write the modelDescription (the twin's, with its own GUID and ``<SourceFiles>``) and
-   ``resources/orthoglide_build.json`` (the twin's source hash, plus the hash of the C sources);
-5. add the model's reference results (FMI-LS-REF, :mod:`native_fmus.ls_ref`) in ``extra/``;
-6. zip, and require ``fmpy.validation.validate_fmu`` to report nothing.
+7. zip (:func:`native_fmus.reproducible.write_zip`: the same bytes for the same commit and
+   toolchain), and require ``fmpy.validation.validate_fmu`` to report nothing.
 
 A failed build leaves the previous native FMUs untouched (staged in a temporary folder).
 """
@@ -23,16 +27,17 @@ import hashlib
 import json
 import shutil
 import tempfile
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
 from .compiler import CompileError, compiler_line
-from .interface import new_token, native_model_description, read_interface, variables_header
+from .interface import native_model_description, read_interface, variables_header
 from .ls_ref import references_hash, write_ls_ref
 from .models import NATIVE_MODELS, NATIVE_ROOT, NativeModel
-from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target
+from .platforms import FMI2_TARGETS, Target, binaries_section, compile_target, toolchain_versions
+from .reproducible import (PLACEHOLDER_TOKEN, content_token, folder_entries, generation_date_and_time,
+                           source_date_epoch, write_zip)
 from .robot_constants import HEADER as ROBOT_HEADER, robot_header
 from .errors import NativeBuildError
 from fmu_support.state_format import c_header as state_c_header
@@ -123,13 +128,13 @@ class FmiVariant:
     headers: tuple[str, ...]  # FMPy's standard headers copied into sources/
     targets: tuple[Target, ...]  # binary folders and their compilers (native_fmus.platforms)
     readme: Callable[[str, list[str]], str]  # README.txt of sources/ (model identifier, C files)
-    model_description: Callable[..., bytes]  # (interface, token, C files) -> modelDescription.xml
+    model_description: Callable[..., bytes]  # (interface, token, C files, date) -> modelDescription.xml
     extra_sources: Callable[[str, list[str], Path], None] | None = None  # more files in sources/
     build_info: tuple[tuple[str, str], ...] = ()  # more keys of resources/orthoglide_build.json and the manifest
 
 
-def _fmi2_description(interface, token: str, c_files: list[str]) -> bytes:
-    return native_model_description(interface, token, c_files, generation_tool="orthoglide-fmi native_fmus (C99)")
+def _fmi2_description(interface, token: str, c_files: list[str], date: str) -> bytes:
+    return native_model_description(interface, token, c_files, "orthoglide-fmi native_fmus (C99)", date)
 
 
 FMI2 = FmiVariant("FMI 2", "native", _SHARED_FOLDERS, FMI2_HEADERS, FMI2_TARGETS, _readme, _fmi2_description)
@@ -156,17 +161,21 @@ def stage_sources(model: NativeModel, interface, token: str, sources: Path, pyth
 
 
 def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_hash: str,
-                     win64: bool = True, variant: FmiVariant = FMI2) -> Path:
-    """Build ``dest/<id>.fmu`` (FMI 2.0, or ``variant``) from the twin ``python_fmu``; returns its path."""
+                     win64: bool = True, variant: FmiVariant = FMI2, epoch: int | None = None,
+                     toolchain: dict[str, str] | None = None) -> Path:
+    """Build ``dest/<id>.fmu`` (FMI 2.0, or ``variant``) from the twin ``python_fmu``, dated ``epoch``
+    [s] (default :func:`native_fmus.reproducible.source_date_epoch`), its GUID derived from its
+    content and ``toolchain`` (default :func:`native_fmus.platforms.toolchain_versions`); returns its path."""
     interface = read_interface(python_fmu)
     if interface.model_identifier != model.model_identifier:
         raise NativeBuildError(f"{python_fmu} is {interface.model_identifier}, expected {model.model_identifier}")
     identifier = model.model_identifier
-    token = new_token()
+    epoch = source_date_epoch() if epoch is None else epoch
+    toolchain = toolchain_versions(win64) if toolchain is None else toolchain
+    date = generation_date_and_time(epoch)
     with tempfile.TemporaryDirectory(prefix=f"native_{identifier}_") as tmp:
         root = Path(tmp) / identifier
-        c_files = stage_sources(model, interface, token, root / "sources", Path(python_fmu), variant)
-        compile_binaries(variant.targets, root, identifier, win64)
+        c_files = stage_sources(model, interface, PLACEHOLDER_TOKEN, root / "sources", Path(python_fmu), variant)
         resources = root / "resources"
         resources.mkdir()
         (resources / BUILD_INFO_FILE).write_text(json.dumps(
@@ -174,11 +183,17 @@ def build_native_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_ha
              "native_source_hash": native_hash}, indent=2) + "\n")
         if model.resources is not None:
             model.resources(resources)
-        (root / "modelDescription.xml").write_bytes(variant.model_description(interface, token, c_files))
+        description = root / "modelDescription.xml"
+        description.write_bytes(variant.model_description(interface, PLACEHOLDER_TOKEN, c_files, date))
         write_ls_ref(root, identifier)  # FMI-LS-REF: references/<model>/ in extra/
+        # the GUID from everything the FMU holds but its binaries, and what makes those: the compilers
+        token = content_token(folder_entries(root), [f"{name}: {version}" for name, version in sorted(toolchain.items())])
+        (root / "sources" / "variables.h").write_text(variables_header(interface, token))
+        description.write_bytes(variant.model_description(interface, token, c_files, date))
+        compile_binaries(variant.targets, root, identifier, win64)
         dest.mkdir(parents=True, exist_ok=True)
         fmu = dest / f"{identifier}.fmu"
-        pack_validated(root, fmu, "" if variant is FMI2 else f" ({variant.name})")
+        pack_validated(root, fmu, "" if variant is FMI2 else f" ({variant.name})", epoch)
     return fmu
 
 
@@ -203,17 +218,15 @@ def compile_binaries(targets: tuple[Target, ...], root: Path, identifier: str, w
         raise NativeBuildError("\n".join(failures))
 
 
-def pack_validated(root: Path, fmu: Path, what: str = "") -> None:
-    """Zip the staged FMU folder ``root`` into ``fmu``, which is replaced only once fmpy's
-    validation reports nothing (a failed build leaves the previous FMU in place); ``what`` names
-    the variant in the error (e.g. " (FMI 3)")."""
+def pack_validated(root: Path, fmu: Path, what: str = "", epoch: int | None = None) -> None:
+    """Zip the staged FMU folder ``root`` into ``fmu`` (:func:`native_fmus.reproducible.write_zip`,
+    dated ``epoch`` [s], default :func:`native_fmus.reproducible.source_date_epoch`), which is
+    replaced only once fmpy's validation reports nothing (a failed build leaves the previous FMU in
+    place); ``what`` names the variant in the error (e.g. " (FMI 3)")."""
     from fmpy.validation import validate_fmu
 
     partial = fmu.with_name(f".{fmu.name}.partial")
-    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-        for path in sorted(root.rglob("*")):
-            if path.is_file():
-                archive.write(path, path.relative_to(root).as_posix())
+    write_zip(partial, folder_entries(root), source_date_epoch() if epoch is None else epoch)
     problems = validate_fmu(str(partial))
     if problems:
         partial.unlink()
@@ -237,16 +250,18 @@ def build_native_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str |
                                f"{[m.model_identifier for m in NATIVE_MODELS]}")
     wanted = [m for m in NATIVE_MODELS if only is None or m.model_identifier in set(only)]
     native_hash = native_source_hash()
+    epoch, toolchain = source_date_epoch(), toolchain_versions(win64)
     manifest = {**dict(variant.build_info), "native_source_hash": native_hash,
                 "twins_build_hash": _twins_build_hash(python_fmu_dir), "references_hash": references_hash(),
-                "fmus": {}}
+                "source_date_epoch": epoch, "toolchain": toolchain, "fmus": {}}
     with tempfile.TemporaryDirectory(prefix="native_build_") as tmp:
         staging = Path(tmp)
         for model in wanted:
             twin = python_fmu_dir / f"{model.model_identifier}.fmu"
             if not twin.is_file():
                 raise NativeBuildError(f"{twin} is missing: build the pythonfmu FMUs first (orthoglide build)")
-            fmu = build_native_fmu(model, twin, staging, native_hash, win64=win64, variant=variant)
+            fmu = build_native_fmu(model, twin, staging, native_hash, win64=win64, variant=variant, epoch=epoch,
+                                   toolchain=toolchain)
             manifest["source_hash"] = read_interface(twin).source_hash
             manifest["fmus"][model.model_identifier] = {"file": fmu.name, "folder": model.folder, "win64": win64}
             progress(f"built {variant.folder}/{fmu.name}")

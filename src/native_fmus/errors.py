@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from orthoglide_errors import OrthoglideError
 
-__all__ = ["CompileError", "NativeBuildError"]
+__all__ = ["BuildDateError", "CompileError", "NativeBuildError"]
 
 
 class CompileError(OrthoglideError, RuntimeError):
@@ -16,3 +16,7 @@ class CompileError(OrthoglideError, RuntimeError):
 
 class NativeBuildError(OrthoglideError, RuntimeError):
     """A native FMU could not be built or does not validate."""
+
+
+class BuildDateError(OrthoglideError, ValueError):
+    """``SOURCE_DATE_EPOCH`` is set to something that is not a build date (the message says what is)."""

@@ -83,8 +83,10 @@ def _unknown(tag: str, unknown: ET.Element, vr_of_index: dict[int, str]) -> ET.E
     return element
 
 
-def fmi3_model_description(interface: Interface, token: str, generation_tool: str) -> bytes:
-    """The FMI 3.0 modelDescription of the native build of ``interface`` (see the module doc)."""
+def fmi3_model_description(interface: Interface, token: str, generation_tool: str,
+                           generation_date_and_time: str) -> bytes:
+    """The FMI 3.0 modelDescription of the native build of ``interface`` (see the module doc), with
+    its own ``instantiationToken`` (``token``) and date (``generation_date_and_time``)."""
     twin = interface.root
     root = ET.Element("fmiModelDescription")
     root.set("fmiVersion", "3.0")
@@ -93,6 +95,7 @@ def fmi3_model_description(interface: Interface, token: str, generation_tool: st
             root.set(name, value)
     root.set("instantiationToken", token)
     root.set("generationTool", generation_tool)
+    root.set("generationDateAndTime", generation_date_and_time)
     cs = ET.SubElement(root, "CoSimulation")
     for fmi2_name, fmi3_name in _CS_ATTRIBUTES.items():
         if twin.find("CoSimulation").get(fmi2_name) is not None:
@@ -179,8 +182,8 @@ def _build_description_file(model_identifier: str, c_files: list[str], sources: 
     (sources / "buildDescription.xml").write_bytes(build_description(model_identifier, c_files))
 
 
-def _description(interface: Interface, token: str, c_files: list[str]) -> bytes:
-    return fmi3_model_description(interface, token, generation_tool="orthoglide-fmi native_fmus (C99, FMI 3.0 layer)")
+def _description(interface: Interface, token: str, c_files: list[str], date: str) -> bytes:
+    return fmi3_model_description(interface, token, "orthoglide-fmi native_fmus (C99, FMI 3.0 layer)", date)
 
 
 FMI3 = FmiVariant("FMI 3", FMI3_FOLDER, _SHARED_FOLDERS, FMI3_HEADERS, FMI3_TARGETS, _readme, _description,
@@ -188,9 +191,10 @@ FMI3 = FmiVariant("FMI 3", FMI3_FOLDER, _SHARED_FOLDERS, FMI3_HEADERS, FMI3_TARG
 
 
 def build_native_fmi3_fmu(model: NativeModel, python_fmu: Path, dest: Path, native_hash: str,
-                          win64: bool = True) -> Path:
-    """Build the FMI 3.0 FMU ``dest/<id>.fmu`` from the twin ``python_fmu``; returns its path."""
-    return build_native_fmu(model, python_fmu, dest, native_hash, win64, FMI3)
+                          win64: bool = True, epoch: int | None = None) -> Path:
+    """Build the FMI 3.0 FMU ``dest/<id>.fmu`` from the twin ``python_fmu``, dated ``epoch`` [s]
+    (default :func:`native_fmus.reproducible.source_date_epoch`); returns its path."""
+    return build_native_fmu(model, python_fmu, dest, native_hash, win64, FMI3, epoch)
 
 
 def build_native_fmi3_fmus(python_fmu_dir: Path | str = "fmus", out_dir: Path | str | None = None,

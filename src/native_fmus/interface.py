@@ -9,8 +9,6 @@ generated C header ``variables.h`` (:func:`variables_header`) and the native mod
 from __future__ import annotations
 
 import math
-from datetime import datetime, timezone
-import uuid
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -159,14 +157,11 @@ def variables_header(interface: Interface, token: str) -> str:
     ])
 
 
-def new_token() -> str:
-    """A fresh instantiation token (GUID) for a native build."""
-    return "{" + str(uuid.uuid4()) + "}"
-
-
 def native_model_description(interface: Interface, token: str, source_files: list[str],
-                             generation_tool: str) -> bytes:
-    """The native FMU's modelDescription: the twin's, with its own GUID, tool and source list.
+                             generation_tool: str, generation_date_and_time: str) -> bytes:
+    """The native FMU's modelDescription: the twin's, with its own GUID (``token``), tool, date
+    (``generation_date_and_time``, :func:`native_fmus.reproducible.generation_date_and_time`) and
+    source list.
 
     Everything that describes the interface (variables, units, ranges, descriptions, start values,
     ModelStructure, DefaultExperiment, capability flags) is kept; ``needsExecutionTool`` becomes
@@ -175,7 +170,7 @@ def native_model_description(interface: Interface, token: str, source_files: lis
     root = ET.fromstring(ET.tostring(interface.root))
     root.set("guid", token)
     root.set("generationTool", generation_tool)
-    root.set("generationDateAndTime", datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
+    root.set("generationDateAndTime", generation_date_and_time)
     cs = root.find("CoSimulation")
     cs.set("needsExecutionTool", "false")
     for old in cs.findall("SourceFiles"):

@@ -12,6 +12,13 @@ FMUs ship ``linux64`` and ``win64``; an aarch64 user takes the FMI 3.0 build, or
 ``sources/``. FMI 3.0 FMUs ship every target of :data:`FMI3_TARGETS`; the darwin binaries are
 built and checked (Mach-O architecture, exported symbols) but were never run.
 
+No build path or time goes into a binary (:mod:`native_fmus.reproducible`): every compile runs in
+``sources/`` on relative file names with ``-ffile-prefix-map=<sources>=.``; mingw-w64's ld writes no
+time stamp into the PE header (``-Wl,--no-insert-timestamp``) and is given the DLL's bare name as
+output, since its automatic image base is a hash of that name (the DLL is then moved into place).
+So the documented mingw-w64 and zig lines of ``sources/README.txt``, run in ``sources/``, rebuild
+the shipped binaries byte for byte. :func:`toolchain_versions` goes into the manifests.
+
 Every target is built, or the build fails: ``orthoglide build`` never packs a platform folder it
 did not compile. The one exception is chosen before anything is compiled: without mingw-w64 every
 FMU of the build goes without its Windows folder (``"win64": false`` in the manifest).
@@ -20,6 +27,7 @@ FMU of the build goes without its Windows folder (``"win64": false`` in the mani
 from __future__ import annotations
 
 import importlib.util
+import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -27,9 +35,10 @@ from pathlib import Path
 from typing import Sequence
 
 from .compiler import COMMON_FLAGS, MINGW, WARNINGS, CompileError
+from .reproducible import tool_versions, zlib_version
 
 __all__ = ["Target", "ZIG_VERSION", "GLIBC_FLOOR", "C_RUNTIME", "FMI2_TARGETS", "FMI3_TARGETS", "zig_cc",
-           "compile_target", "rebuild_line",
+           "compile_target", "rebuild_line", "toolchain_versions",
            "binaries_section", "MACOS_FLOOR", "NEVER_RUN"]
 
 ZIG_VERSION = "0.17.1"  # the ziglang pin of pyproject.toml (one compiler, so one set of doubles)
@@ -42,6 +51,7 @@ _SHARED = ("-fPIC", "-shared", "-fvisibility=hidden")  # visibility: only FMIx_E
 # -s: no debug sections (zig keeps them otherwise); darwin: the library's id is its own name, not
 # the build folder's path
 _ZIG_EXTRA = ("-s",)
+_MINGW_EXTRA = ("-Wl,--no-insert-timestamp",)  # a PE header holds the link time otherwise
 
 
 @dataclass(frozen=True)
@@ -96,18 +106,26 @@ def _zig_flags(target: Target, model_identifier: str) -> tuple[str, ...]:
     return _ZIG_EXTRA
 
 
-def _command(target: Target, output: Path, c_files: Sequence[str]) -> list[str]:
+def _command(target: Target, output: str, c_files: Sequence[str], sources: Path) -> list[str]:
+    prefix_map = f"-ffile-prefix-map={sources}=."  # no build folder in a binary
     if target.windows:
-        return [MINGW, *COMMON_FLAGS, *WARNINGS, "-shared", "-static-libgcc", "-I.", "-o", str(output), *c_files]
+        return [MINGW, *COMMON_FLAGS, *WARNINGS, "-shared", "-static-libgcc", *_MINGW_EXTRA, prefix_map, "-I.",
+                "-o", output, *c_files]
     return [*zig_cc(), "-target", target.triple, *COMMON_FLAGS, *WARNINGS, *_SHARED,
-            *_zig_flags(target, output.stem), "-I.", "-o", str(output), *c_files, "-lm"]
+            *_zig_flags(target, Path(output).stem), prefix_map, "-I.", "-o", output, *c_files, "-lm"]
 
 
 def compile_target(target: Target, sources: Path, output: Path) -> Path:
-    """Compile every ``*.c`` of ``sources`` into ``output`` for ``target``; CompileError on failure."""
+    """Compile every ``*.c`` of ``sources`` into ``output`` for ``target``; CompileError on failure.
+
+    mingw-w64 writes the DLL under its bare name into ``sources`` (its image base is a hash of the
+    output name: the same name, the same bytes), which is then moved to ``output``.
+    """
     c_files = sorted(p.name for p in sources.glob("*.c"))
     output.parent.mkdir(parents=True, exist_ok=True)
-    command = _command(target, output.resolve(), c_files)
+    sources = sources.resolve()
+    written = sources / output.name if target.windows else output.resolve()
+    command = _command(target, output.name if target.windows else str(written), c_files, sources)
     try:
         done = subprocess.run(command, cwd=sources, capture_output=True, text=True)
     except FileNotFoundError:
@@ -116,6 +134,8 @@ def compile_target(target: Target, sources: Path, output: Path) -> Path:
     if done.returncode != 0:
         raise CompileError(f"{target.folder}: {' '.join(command)} failed (exit {done.returncode}):\n"
                            f"{done.stdout}{done.stderr}")
+    if written != output.resolve():
+        os.replace(written, output)
     return output
 
 
@@ -123,7 +143,7 @@ def rebuild_line(target: Target, model_identifier: str) -> str:
     """The line of ``sources/README.txt`` that builds ``target``'s binary from ``sources/``."""
     output = f"{model_identifier}{target.suffix}"
     if target.windows:
-        return f"{MINGW} {' '.join(COMMON_FLAGS)} -shared -static-libgcc -I. -o {output} *.c"
+        return f"{MINGW} {' '.join(COMMON_FLAGS)} -shared -static-libgcc {' '.join(_MINGW_EXTRA)} -I. -o {output} *.c"
     return (f"python3 -m ziglang cc -target {target.triple} {' '.join(COMMON_FLAGS)} {' '.join(_SHARED)} "
             f"{' '.join(_zig_flags(target, model_identifier))} -I. -o {output} *.c -lm")
 
@@ -132,7 +152,8 @@ def binaries_section(targets: Sequence[Target], model_identifier: str) -> str:
     """The part of ``sources/README.txt`` that says how each shipped binary was built."""
     darwin = any(t.suffix == ".dylib" for t in targets)
     lines = ["The shipped binaries were built by `orthoglide build` from this folder with these lines",
-             f"(plus -Wall -Wextra -Wpedantic -Werror), by zig {ZIG_VERSION} (`pip install ziglang=={ZIG_VERSION}`)",
+             "(plus -Wall -Wextra -Wpedantic -Werror and -ffile-prefix-map=<this folder>=.; the same",
+             f"compilers give the same bytes), by zig {ZIG_VERSION} (`pip install ziglang=={ZIG_VERSION}`)",
              f"and mingw-w64; the linux ones need glibc >= {GLIBC_FLOOR} and the C runtime only"
              + (f", the\ndarwin ones macOS >= {MACOS_FLOOR}:" if darwin else ":"), ""]
     for target in targets:
@@ -140,3 +161,14 @@ def binaries_section(targets: Sequence[Target], model_identifier: str) -> str:
         lines += [f"  binaries/{target.folder}/{model_identifier}{target.suffix}{never_run}",
                   f"    {rebuild_line(target, model_identifier)}"]
     return "\n".join(lines) + "\n"
+
+
+def toolchain_versions(win64: bool = True) -> dict[str, str]:
+    """The versions of the compilers that make the native binaries (zig, and mingw-w64's gcc and ld
+    when ``win64``) and of the zlib that zips them, for the manifests and the FMUs' tokens
+    (:func:`native_fmus.reproducible.tool_versions`)."""
+    commands = {"zig": [sys.executable, "-m", "ziglang", "version"]}
+    if win64:
+        commands.update({"mingw-w64 gcc": [MINGW, "--version"],
+                         "mingw-w64 ld": [MINGW.replace("-gcc", "-ld"), "--version"]})
+    return {**tool_versions(commands), "zlib": zlib_version()}

@@ -4,7 +4,10 @@ Each FMU bundles the same model packages (``orthoglide_model``, ``orthoglide_con
 ``fmu_support``) and a build-info file with their source hash, so that FMUs of different builds are
 refused when mixed in one process. On Linux its binary is pythonfmu's loader compiled from
 pythonfmu's sources with our fixes (:mod:`fmu_support.loader`); its ``extra/`` folder holds the
-model's reference results (FMI-LS-REF, :mod:`native_fmus.ls_ref`). The build is staged in a temporary
+model's reference results (FMI-LS-REF, :mod:`native_fmus.ls_ref`). Each FMU is then sealed
+(:func:`native_fmus.reproducible.seal_fmu`): its GUID derived from its content, its date the
+build's ``SOURCE_DATE_EPOCH`` or commit time, its zip entries in a fixed order with fixed times and
+modes, so that the same commit and toolchain give the same bytes. The build is staged in a temporary
 folder and moved into place only when every FMU has passed ``fmpy.validation.validate_fmu``: a
 failed build leaves the previous FMUs untouched.
 """
@@ -24,9 +27,10 @@ from pythonfmu import FmuBuilder
 
 import fmu_support
 from fmu_support.build_info import BUILD_INFO_FILE, BUNDLED_PACKAGES, source_hash
-from fmu_support.loader import PATCH, SDIST, LoaderError, install_loader, loader_library, supported
-from fmu_support.loader.shim import SOURCE as SHIM_SOURCE
+from fmu_support.loader import PATCH, SDIST, LoaderError, cxx_compiler, install_loader, loader_library, supported
+from fmu_support.loader.shim import SOURCE as SHIM_SOURCE, c_compiler
 from native_fmus.ls_ref import add_ls_ref, references_hash
+from native_fmus.reproducible import seal_fmu, source_date_epoch, tool_versions, zlib_version
 from .environment import installed_versions, lock_record
 from .errors import BuildError
 
@@ -71,7 +75,8 @@ def _build_inputs(src_root: Path) -> list[Path]:
     scripts = [src_root / source.script for source in FMU_SOURCES]
     other = [path for name in BUNDLED_PACKAGES for path in (src_root / name).rglob("*")
              if path.is_file() and path.suffix not in (".py", ".pyc") and "__pycache__" not in path.parts]
-    code = [src_root / "orthoglide" / "build.py", src_root / "native_fmus" / "ls_ref.py"]
+    code = [src_root / "orthoglide" / "build.py", src_root / "native_fmus" / "ls_ref.py",
+            src_root / "native_fmus" / "reproducible.py"]
     return sorted(set(scripts + other + code))
 
 
@@ -96,6 +101,12 @@ def _versions() -> dict[str, str]:
     return installed_versions()  # the packages that can move an FMU's numbers or bytes (RECORDED)
 
 
+def _toolchain(loader: Path | None) -> dict[str, str]:
+    """The compilers of the loader and its shim (when ours is built) and the zlib of the archives."""
+    commands = {"loader g++": [cxx_compiler(), "--version"], "shim gcc": [c_compiler(), "--version"]} if loader else {}
+    return {**tool_versions(commands), "zlib": zlib_version()}
+
+
 def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
                progress: Callable[[str], None] = print) -> dict:
     """Build the FMUs into ``out_dir`` and return the manifest written beside them.
@@ -117,12 +128,14 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
                          f"{[s.model_identifier for s in FMU_SOURCES]}")
     packages = [SRC_ROOT / name for name in BUNDLED_PACKAGES]
     digest = source_hash(packages)
+    epoch = source_date_epoch()
     manifest = {"source_hash": digest, "build_hash": build_hash(), "references_hash": references_hash(),
-                "versions": _versions(), "lock": lock_record(), "fmus": {}}
+                "source_date_epoch": epoch, "versions": _versions(), "lock": lock_record(), "fmus": {}}
     try:  # pythonfmu's loader compiled from its sources with our fixes, and its shim (fmu_support.loader)
         loader = loader_library(progress) if supported()[0] else None
     except LoaderError as err:
         raise BuildError(str(err)) from None
+    manifest["toolchain"] = _toolchain(loader)
     manifest["loader"] = (f"{SDIST} sources + {PATCH.name}, opened through {SHIM_SOURCE.name}" if loader
                           else f"stock: {supported()[1]}")
     with tempfile.TemporaryDirectory(prefix="orthoglide_build_") as tmp:
@@ -142,6 +155,7 @@ def build_fmus(out_dir: Path | str = "fmus", only: Iterable[str] | None = None,
             if loader is not None:
                 install_loader(fmu, loader)
             add_ls_ref(fmu, source.model_identifier)  # FMI-LS-REF: references/<model>/ in extra/
+            seal_fmu(fmu, epoch)  # GUID from the content, date from the commit, a normalised zip
             problems = validate_fmu(str(fmu))
             if problems:
                 raise BuildError(f"{fmu.name} does not validate:\n" + "\n".join(problems))

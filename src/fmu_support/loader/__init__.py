@@ -43,7 +43,7 @@ from . import shim
 from ..errors import LoaderError
 
 __all__ = ["LoaderError", "SDIST", "SDIST_SHA256", "PATCH", "SHIM", "loader_library", "install_loader",
-           "loader_key", "supported", "fmi_headers", "build_shim"]
+           "loader_key", "supported", "fmi_headers", "build_shim", "cxx_compiler", "PREFIX_MAP"]
 
 SDIST = "pythonfmu==0.6.9"
 SDIST_FILE = "pythonfmu-0.6.9.tar.gz"
@@ -55,6 +55,8 @@ SHIM = "pythonfmu-shim.so"  # beside LIBRARY in the cache; in an FMU it is binar
 UNITS = ("pythonfmu/fmi2.cpp", "pythonfmu/PySlaveInstance.cpp")
 # as pythonfmu's CMake build: C++17, the stable ABI, position-independent shared library
 FLAGS = ("-std=c++17", "-O2", "-fPIC", "-shared", "-pthread", "-DPy_LIMITED_API", "-DNDEBUG")
+# no build folder in a binary (the loader's sources are unpacked in a temporary one): both compiles
+PREFIX_MAP = "-ffile-prefix-map={folder}=."
 
 
 def supported() -> tuple[bool, str]:
@@ -70,7 +72,8 @@ def _cache_root() -> Path:
     return Path(base) / "orthoglide-fmi"
 
 
-def _compiler() -> str:
+def cxx_compiler() -> str:
+    """The C++ compiler of the loader (``$CXX``, g++ or c++); LoaderError when there is none."""
     for name in (os.environ.get("CXX", ""), "g++", "c++"):
         if name and shutil.which(name):
             return shutil.which(name)
@@ -97,10 +100,10 @@ def _python_include() -> Path:
 def loader_key() -> str:
     """Hash of what the compiled libraries depend on: sdist, patch, shim source and what it records,
     compilers, flags, Python ABI."""
-    compiler = _compiler()
+    compiler = cxx_compiler()
     version = subprocess.run([compiler, "--version"], capture_output=True, text=True).stdout
     digest = hashlib.sha256()
-    for part in (SDIST_SHA256, PATCH.read_text(), version, " ".join(FLAGS), str(_python_include()),
+    for part in (SDIST_SHA256, PATCH.read_text(), version, " ".join(FLAGS), PREFIX_MAP, str(_python_include()),
                  sysconfig.get_config_var("SOABI") or "", shim.SOURCE.read_text(), shim.compiler_version(),
                  " ".join(shim.FLAGS), repr(sorted(shim.shim_inputs().items()))):
         digest.update(part.encode())
@@ -167,7 +170,8 @@ def loader_library(progress=print) -> Path:
     with tempfile.TemporaryDirectory(prefix="pythonfmu_loader_") as tmp:
         sources = _patched_sources(_sdist(cache), Path(tmp))
         built = Path(tmp) / LIBRARY
-        _run("compiling the loader", [_compiler(), *FLAGS, f"-I{sources}", f"-I{_python_include()}",
+        _run("compiling the loader", [cxx_compiler(), *FLAGS, PREFIX_MAP.format(folder=sources), f"-I{sources}",
+                                      f"-I{_python_include()}",
                                       *(str(sources / unit) for unit in UNITS), "-o", str(built)])
         shim.compile_shim(Path(tmp) / SHIM, _c_compiler(), fmi_headers(sources), _python_include(), _run)
         target.parent.mkdir(parents=True, exist_ok=True)

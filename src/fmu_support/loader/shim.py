@@ -68,8 +68,9 @@ def compile_shim(target: Path, compiler: str, fmi_headers: Path, python_include:
     (:func:`shim_inputs`'s keywords); ``run(what, command)`` runs it and raises the caller's error
     on a failure."""
     defines = [f"-D{name}={_c_string(value)}" for name, value in shim_inputs(**inputs).items()]
-    run("compiling the pythonfmu shim", [compiler, *FLAGS, "-isystem", str(python_include), f"-I{fmi_headers}",
-                                         *defines, str(SOURCE), "-o", str(target), "-ldl"])
+    run("compiling the pythonfmu shim", [compiler, *FLAGS, f"-ffile-prefix-map={SOURCE.parent}=.",
+                                         f"-ffile-prefix-map={fmi_headers}=fmi", "-isystem", str(python_include),
+                                         f"-I{fmi_headers}", *defines, str(SOURCE), "-o", str(target), "-ldl"])
     return target
 
 

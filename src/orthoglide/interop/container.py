@@ -28,6 +28,13 @@ controller's forces into the plant), so the controller reads the plant's output 
 communication point: the container performs the **ordered** exchange of ``orthoglide run
 --exchange ordered`` and the controllers keep their ``loop_delay_steps = 0`` design. (In the order
 of the SSP, per axis, the controller would read partly updated inputs: neither exchange.)
+
+The same scenario and the same nested FMUs give the same bytes (:mod:`native_fmus.reproducible`):
+the instantiationToken (in modelDescription.xml and ``resources/container.json``) is derived from
+the container's content, ``generationDateAndTime`` is the build date of the project
+(``SOURCE_DATE_EPOCH`` or the commit), and the archive FMPy zipped is written again with its
+entries in a fixed order, with fixed times and modes, without the partial copy of itself that
+FMPy 0.3.32 puts in it (``Container.zip``, zipped while it was being written).
 """
 
 from __future__ import annotations
@@ -36,11 +43,11 @@ import json
 import re
 import shutil
 import tempfile
-import uuid
-import zipfile
 from pathlib import Path
 
 from fmpy import read_model_description
+from native_fmus.reproducible import (PLACEHOLDER_TOKEN, content_token, generation_date_and_time, read_entries,
+                                      source_date_epoch, write_zip)
 
 from ..simulation.scenarios import SAMPLE_TIME, Scenario, build_system
 from ..errors import ContainerError
@@ -54,6 +61,7 @@ OUTPUTS = (tuple(("plant", n) for n in ("x", "y", "z", "q_1", "q_2", "q_3"))
            + tuple(("trajectory", n) for n in ("q_ref_1", "q_ref_2", "q_ref_3", "x_ref", "y_ref", "z_ref"))
            + tuple(("controller", f"force_{i}") for i in (1, 2, 3)))
 EXPORT_INFO = "resources/orthoglide_export.json"
+_FMPY_SELF_ARCHIVE = "Container.zip"  # fmpy.container_fmu.cli.create_container_fmu's own archive
 _ERROR_NOTE = " The joint error is e_i = trajectory.q_ref_i - plant.q_i [m] (not an output: the container cannot subtract)."
 
 
@@ -107,7 +115,7 @@ def _container_variable(name: str, source, causality: str, variability: str, sta
     return variable
 
 
-def _configuration(spec, stop: float, model_name: str):
+def _configuration(spec, stop: float, model_name: str, date: str):
     from fmpy.container_fmu import Configuration
     from fmpy.container_fmu.config import Connection
     from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
@@ -127,8 +135,8 @@ def _configuration(spec, stop: float, model_name: str):
         mine = _container_variable(f"{component}.{name}", source, "output", "continuous",
                                    description=(source.description or "") + note)
         mappings[mine] = [(components[component], source)]
-    md = ModelDescription(fmiVersion="3.0", modelName=model_name,
-                          instantiationToken="{" + str(uuid.uuid4()) + "}")
+    md = ModelDescription(fmiVersion="3.0", modelName=model_name, instantiationToken=PLACEHOLDER_TOKEN)
+    md.generationDateAndTime = date
     md.description = ("Orthoglide closed loop (trajectory -> controller -> plant) as one FMU; "
                       "FMPy container of the native FMI 3.0 FMUs; SI units")
     md.generationTool = "orthoglide-fmi export-fmu (FMPy container_fmu)"
@@ -162,15 +170,19 @@ def _string_starts_as_elements(xml: str) -> str:
                   r'<String \1\3><Start value="\2"/></String>', xml)
 
 
-def _finish(archive: Path, out: Path, info: dict) -> None:
-    """Copy the container into ``out`` with the String fix and our export record."""
-    with zipfile.ZipFile(archive) as source, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as target:
-        for item in source.infolist():
-            data = source.read(item.filename)
-            if item.filename == "modelDescription.xml":
-                data = _string_starts_as_elements(data.decode("utf-8")).encode("utf-8")
-            target.writestr(item.filename, data)
-        target.writestr(EXPORT_INFO, json.dumps(info, indent=2) + "\n")
+def _finish(archive: Path, out: Path, info: dict, epoch: int) -> None:
+    """Write the container as ``out`` with the String fix, our export record and the token derived
+    from that content, reproducibly (:func:`native_fmus.reproducible.write_zip`, dated ``epoch`` [s])."""
+    entries = read_entries(archive)
+    # FMPy zips the container's folder into a file inside that folder, and zips that partial file too
+    entries.pop(_FMPY_SELF_ARCHIVE, None)
+    entries["modelDescription.xml"] = _string_starts_as_elements(
+        entries["modelDescription.xml"].decode("utf-8")).encode("utf-8")
+    entries[EXPORT_INFO] = (json.dumps(info, indent=2) + "\n").encode("utf-8")
+    token = content_token(entries).encode()
+    for name in ("modelDescription.xml", "resources/container.json"):
+        entries[name] = entries[name].replace(PLACEHOLDER_TOKEN.encode(), token)
+    write_zip(out, entries, epoch)
 
 
 def export_fmu(scenario: Scenario, out: str | Path) -> Path:
@@ -196,7 +208,8 @@ def export_fmu(scenario: Scenario, out: str | Path) -> Path:
         raise ContainerError(f"{out}: the file name must end in .fmu")
     scenario = scenario.replace(exchange=CONTAINER_EXCHANGE)
     spec, stop = build_system(scenario)
-    config = _configuration(spec, stop, model_name=out.stem)
+    epoch = source_date_epoch()
+    config = _configuration(spec, stop, model_name=out.stem, date=generation_date_and_time(epoch))
     info = {"exchange": CONTAINER_EXCHANGE, "step_size_s": SAMPLE_TIME, "stop_time_s": stop,
             "loop_delay_steps": spec.component("controller").parameters.get("loop_delay_steps"),
             "components": {c.name: Path(c.path).name for c in spec.components},
@@ -210,7 +223,7 @@ def export_fmu(scenario: Scenario, out: str | Path) -> Path:
         unzipped, archive, partial = Path(tmp) / "container", Path(tmp) / "container.fmu", Path(tmp) / out.name
         unzipped.mkdir()
         create_container_fmu(config, unzipped, archive)
-        _finish(archive, partial, info)
+        _finish(archive, partial, info, epoch)
         problems = validate_fmu(str(partial))
         if problems:
             raise ContainerError(f"{out.name} does not validate:\n" + "\n".join(problems))

@@ -2,7 +2,8 @@
 the user's cc line documented in sources/README.txt (this machine's gcc against the zig-built
 shipped binary: the same samples), once with FMPy's own build utility (CMake over the FMI 2.0
 modelDescription's <SourceFiles>, and over the FMI 3.0 sources/buildDescription.xml); and the zig
-lines documented there rebuild the shipped linux and darwin binaries byte for byte."""
+and mingw-w64 lines documented there rebuild the shipped linux, darwin and win64 binaries byte for
+byte."""
 
 from __future__ import annotations
 
@@ -103,3 +104,18 @@ def test_rebuilt_from_the_build_description_with_fmpy(native_fmi3_fmu_dir, tmp_p
     # CMake compiles without -ffp-contract=off; on x86-64 without FMA the doubles are the same
     for name in original.dtype.names:
         assert max(abs(a - b) for a, b in zip(original[name], rebuilt[name])) <= 1e-12 * max(1.0, abs(original[name]).max())
+
+
+def test_the_documented_mingw_line_rebuilds_the_shipped_dll_byte_for_byte(native_fmu_dir, tmp_path):
+    """No time stamp and no build folder in the DLL (native_fmus.platforms): the mingw-w64 line of
+    sources/README.txt, run from sources/, writes the very DLL the FMU ships."""
+    from native_fmus.compiler import MINGW
+
+    if shutil.which(MINGW) is None:
+        pytest.skip(f"{MINGW} missing, so the FMUs carry no win64 DLL: scripts/install-system-deps.sh installs it")
+    folder = unzip(native_fmu_dir / "CtcController.fmu", tmp_path / "CtcController")
+    line = next(line.strip() for line in (folder / "sources" / "README.txt").read_text().splitlines()
+                if line.strip().startswith(f"{MINGW} "))
+    subprocess.run(line, shell=True, cwd=folder / "sources", check=True, capture_output=True)
+    shipped = folder / "binaries" / "win64" / "CtcController.dll"
+    assert (folder / "sources" / "CtcController.dll").read_bytes() == shipped.read_bytes()
