@@ -21,7 +21,7 @@ def src_copy(tmp_path_factory) -> Path:
     folders = {*BUNDLED_PACKAGES, *(Path(s.script).parent.as_posix() for s in FMU_SOURCES)}
     for name in folders:
         shutil.copytree(SRC_ROOT / name, root / name, ignore=shutil.ignore_patterns("__pycache__"))
-    for name in ("orthoglide/build.py", "native_fmus/ls_ref.py"):
+    for name in ("orthoglide/build.py", "native_fmus/ls_ref.py", "native_fmus/reproducible.py"):
         (root / name).parent.mkdir(exist_ok=True)
         shutil.copy(SRC_ROOT / name, root / name)
     return root
