@@ -1,9 +1,9 @@
 """The same commit and toolchain give the same FMU bytes (native_fmus.reproducible): a second
 ``orthoglide build`` in another folder, later, in another time zone, locale, umask and temporary
-folder, with OpenBLAS's kernels cut to Nehalem's, writes all 15 FMUs byte for byte as the session's
-build did, and ``orthoglide export-fmu`` of one scenario from each build writes the same closed-loop
-FMU. A difference names the FMU, the members that differ and, when Debian's diffoscope is
-installed, what differs in them."""
+folder, with numpy's SIMD dispatch cut to X86_V2 (as on a CPU without AVX2) and OpenBLAS's kernels
+to Nehalem's, writes all 15 FMUs byte for byte as the session's build did, and ``orthoglide
+export-fmu`` of one scenario from each build writes the same closed-loop FMU. A difference names
+the FMU, the members that differ and, when Debian's diffoscope is installed, what differs in them."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ FOLDERS = ("", "native", "native-fmi3")  # fmus/, fmus/native (FMI 2.0), fmus/na
 EXPORT = ("export-fmu", "--controller", "rgpc", "--trajectory", "circle", "--max-acceleration", "2.0")
 # UTC+14 as a POSIX rule (no time zone database needed), another locale than this session's
 VARIED = {"TZ": "<+14>-14", "LC_ALL": "POSIX" if os.environ.get("LC_ALL") == "C.UTF-8" else "C.UTF-8",
-          "OPENBLAS_CORETYPE": "Nehalem"}
+          "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR", "OPENBLAS_CORETYPE": "Nehalem"}
 UMASK = 0o077
 
 
