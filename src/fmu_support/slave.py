@@ -274,7 +274,7 @@ class DescribedSlave(StateAccess, VariableAccess, Fmi2Slave):
 
     # -- modelDescription ----------------------------------------------------------------------
     def to_xml(self, model_options: dict = dict()) -> Element:
-        self.guid = self.state_token  # deterministic: the native twins carry it (docs/fmu-state.md)
+        self.guid = self.state_token  # deterministic; the build seals the FMU with its content token
         root = super().to_xml(model_options)
         cosimulation = root.find("CoSimulation")
         cosimulation.set("canGetAndSetFMUstate", "true")  # state_access.StateAccess

@@ -27,7 +27,7 @@ from .errors import CallRefused, StateFormatError
 
 __all__ = ["StateAccess", "STATE_NAMESPACE"]
 
-#: uuid5 namespace of the state tokens (the pythonfmu FMUs' GUIDs): uuid5(this, "<model>:<source hash>")
+#: uuid5 namespace of the state tokens: uuid5(this, "<model>:<source hash>")
 STATE_NAMESPACE = uuid.UUID("6d1c3f0e-2a8b-5c47-9e1d-4f0a7b3c2e15")
 _STRING_CAPACITY = 4096  # MODEL_STRING_CAPACITY of native/include/model.h (with the NUL)
 _BUILT_STATES = ("Step Mode", "Terminated")  # states that need a built model
@@ -62,8 +62,9 @@ class StateAccess:
     # -- identity ------------------------------------------------------------------------------
     @property
     def state_token(self) -> str:
-        """The state token: this FMU's GUID, uuid5 of its model name and source hash, which its
-        native twins carry as MODEL_STATE_TOKEN."""
+        """The state token: uuid5 of this FMU's model name and source hash, which its native twins
+        carry as MODEL_STATE_TOKEN (native_fmus.interface.state_token); the GUID is derived from
+        the whole content of the FMU when the build seals it (native_fmus.reproducible)."""
         info = Path(self.resources) / BUILD_INFO_FILE if self.resources else None
         digest = (json.loads(info.read_text())["source_hash"] if info is not None and info.is_file()
                   else loaded_source_hash())

@@ -9,6 +9,7 @@ generated C header ``variables.h`` (:func:`variables_header`) and the native mod
 from __future__ import annotations
 
 import math
+import uuid
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -82,6 +83,14 @@ def read_interface(python_fmu: Path | str) -> Interface:
     return Interface(identifier, root, tuple(variables), info["source_hash"])
 
 
+def state_token(model_identifier: str, source_hash: str) -> str:
+    """The state token of a model's FMU states: the one its pythonfmu twin computes at run time
+    (:attr:`fmu_support.state_access.StateAccess.state_token`), uuid5 of model name and source hash."""
+    from fmu_support.state_access import STATE_NAMESPACE
+
+    return str(uuid.uuid5(STATE_NAMESPACE, f"{model_identifier}:{source_hash}"))
+
+
 def _c_string(text: str) -> str:
     escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
     return f'"{escaped}"'
@@ -144,8 +153,9 @@ def variables_header(interface: Interface, token: str) -> str:
         f"#define MODEL_NAME {_c_string(name)}",
         f"#define MODEL_TOKEN {_c_string(token)}",
         f"#define MODEL_SOURCE_HASH {_c_string(interface.source_hash)}",
-        "/* the instantiation token of the pythonfmu twin: the identity of the model's FMU states */",
-        f"#define MODEL_STATE_TOKEN {_c_string(interface.root.get('guid'))}",
+        "/* the state token of the pythonfmu twin (uuid5 of its model name and source hash): the identity",
+        " * of the model's FMU states */",
+        f"#define MODEL_STATE_TOKEN {_c_string(state_token(interface.model_identifier, interface.source_hash))}",
         f"#define MODEL_N_VARIABLES {len(interface.variables)}",
         "",
         table("MODEL_REALS", rows["Real"]),
