@@ -1,8 +1,7 @@
 """Re-solve the six built-in designs, say how each moved, and (on purpose only) commit them.
 
-``orthoglide design --update-builtins`` (``make designs``) calls :func:`update_builtins`; the design
-check test calls :func:`resolve_builtins` and compares without writing. See :mod:`.builtin` for why
-the designs are data.
+``orthoglide design --update-builtins`` (``make designs``) calls :func:`update_builtins`;
+:func:`resolve_builtins` compares without writing. See :mod:`.builtin` for why the designs are data.
 """
 
 from __future__ import annotations
@@ -14,7 +13,7 @@ from pathlib import Path
 from typing import Callable
 
 from .builtin import builtin_design, builtin_path, builtin_record_of, write_builtin
-from .design_drift import Drift, design_drift, drift_lines
+from .design_drift import design_drift, drift_lines
 from .errors import BuiltinDesignError
 
 __all__ = ["PROVENANCE_PACKAGES", "provenance", "resolve_builtins", "update_builtins"]
@@ -51,8 +50,9 @@ def resolve_builtins(folder: Path | None = None):
 
     Returns
     -------
-    list of (controller, loop_delay_steps, RstController, list of Drift or None)
-        The re-solved design and its drifts (None where no valid committed file exists).
+    list of (controller, loop_delay_steps, RstController, RstController or None, list of Drift or None)
+        The re-solved design, the committed one and the drifts (both None where no valid committed
+        file exists).
     """
     from .designs import CONTROLLERS, LOOP_DELAYS, design
 
@@ -63,10 +63,10 @@ def resolve_builtins(folder: Path | None = None):
             try:
                 committed = builtin_design(controller, delay, folder)
             except BuiltinDesignError:
-                drifts: list[Drift] | None = None
+                committed, drifts = None, None
             else:
                 drifts = design_drift(committed, resolved, delay)
-            out.append((controller, delay, resolved, drifts))
+            out.append((controller, delay, resolved, committed, drifts))
     return out
 
 
@@ -88,12 +88,12 @@ def update_builtins(folder: Path | None = None, progress: Callable[[str], None] 
     stamp = provenance()
     moved = 0
     written = 0
-    for controller, delay, resolved, drifts in resolve_builtins(folder):
+    for controller, delay, resolved, committed, drifts in resolve_builtins(folder):
         title = f"{controller}, loop_delay_steps = {delay}: {builtin_path(controller, delay, folder).name}"
         if drifts is None:
             progress(f"{title}: new (no valid committed file)")
             moved += 1
-        elif resolved.to_dict() == builtin_design(controller, delay, folder).to_dict():
+        elif resolved.to_dict() == committed.to_dict():
             progress(f"{title}: unchanged to the bit (file and its provenance kept)")
             continue
         else:
