@@ -56,12 +56,8 @@ def _loops(args: tuple) -> tuple[int, float, float]:
             system = prepared.get(controller)
             if system is None:
                 system = prepared[controller] = _Prepared(task, fmu_dir, pool)
-            noisy = dict(system.tracking, plant=system.plant(system.tracking["plant"], task, seed=task["noise_seed"]))
-            clean = dict(noisy, plant=dict(noisy["plant"], position_noise_variance=0.0))
-            load = dict(system.load, plant=system.plant(system.load["plant"], task))
-            system.system.run(noisy, system.tracking_stop)
-            system.system.run(clean, system.tracking_stop)
-            system.system.run(load, system.load_stop)
+            for setup in system.setups(task):
+                system.system.run_setup(setup)
             runs += 3
     wall = time.perf_counter() - started
     return runs, sum(p.system.loop_seconds for p in prepared.values()), wall, sum(

@@ -8,7 +8,10 @@ resets every instance (``fmi2Reset`` / ``fmi3Reset``: back to the state after in
 modelDescription's start values), sets the run's parameters in one raw FMI call per component and
 type, passes Initialization Mode and runs the C loop: the FMI calls of a step and their order are
 the master's, so the values are those of :meth:`~orchestration.master.Master.run` to the bit
-(tests/orchestration/test_rerun.py). The run's time in the C loop is counted apart
+(tests/orchestration/test_rerun.py). A component given the same parameter values and times as an
+earlier run is instead set back to the state it had after that run's initialisation
+(:mod:`.kept_states`; the trajectory generator's and the controller's parameters are the same in
+most of a campaign's runs). The run's time in the C loop is counted apart
 (:attr:`RerunnableSystem.loop_seconds`, and the thread's CPU time there,
 :attr:`RerunnableSystem.loop_cpu_seconds`), for the benchmarks' breakdown.
 
@@ -20,68 +23,19 @@ from __future__ import annotations
 
 import math
 import time
-from ctypes import c_char_p, c_double, c_int, c_uint
 from typing import Mapping
 
 import numpy as np
 
 from .c_loop import c_loop_library
-from .component import INTEGER_TYPES, REAL_TYPES, FmuComponent
 from .connections import check_connections
+from .kept_states import KeptStates, can_keep_states, state_key
 from .master import Master
-from .parameter_types import INT32_MAX, INT32_MIN, convert_parameter
+from .parameter_writer import ParameterWriter
 from .pool import ComponentPool
-from .raw_access import holding_the_gil
 from .system import SystemSpec
 
-__all__ = ["RerunnableSystem"]
-
-
-def _converted(label: str, value, fmi_type: str):
-    """:func:`~orchestration.parameter_types.convert_parameter`, without its work for a float of a
-    real or an int of an integer (that function returns those unchanged)."""
-    kind = type(value)
-    if (kind is float and fmi_type in REAL_TYPES) or (kind is int and fmi_type in INTEGER_TYPES
-                                                      and INT32_MIN <= value <= INT32_MAX):
-        return value
-    return convert_parameter(label, value, fmi_type)
-
-
-class _Writer:
-    """Sets one component's parameters of known names: one raw FMI 2 call per type (FMI 3 through
-    :meth:`FmuComponent.set_value`, one call per value)."""
-
-    def __init__(self, component: FmuComponent, names):
-        self.component, self.names = component, list(names)
-        self.types = [component.variable(n).type for n in self.names]
-        self.labels = [f"{component.name}.{n}" for n in self.names]
-        self.groups = []  # (call, function, instance, ctypes value type, refs, positions)
-        if component.fmi_major != 2:
-            return
-        kinds = (("set_real", REAL_TYPES, c_double), ("set_integer", INTEGER_TYPES, c_int),
-                 ("set_boolean", ("Boolean",), c_int), ("set_string", ("String",), c_char_p))
-        for call, types, ctype in kinds:
-            positions = [i for i, t in enumerate(self.types) if t in types]
-            if positions:
-                name = component._calls[call]
-                function, instance = component._raw(name)
-                function = holding_the_gil(function)
-                refs = (c_uint * len(positions))(*component.value_references([self.names[i] for i in positions]))
-                self.groups.append((name, function, instance, ctype, refs, positions))
-
-    def write(self, values: Mapping[str, object]) -> None:
-        converted = [_converted(label, values[name], kind) for label, name, kind in zip(self.labels, self.names, self.types)]
-        if self.component.fmi_major != 2:
-            for name, value in zip(self.names, converted):
-                self.component.set_value(name, value)
-            return
-        for call, function, instance, ctype, refs, positions in self.groups:
-            picked = [converted[i] for i in positions]
-            if ctype is c_char_p:
-                picked = [str(v).encode("utf-8") for v in picked]
-            status = function(instance, refs, len(positions), (ctype * len(positions))(*picked))
-            if status > 1:  # as FmuComponent.set_value says it
-                self.component._call_failed(call, status)
+__all__ = ["RerunnableSystem", "RunSetup"]
 
 
 class RerunnableSystem:
@@ -100,6 +54,10 @@ class RerunnableSystem:
         Where the loaded FMUs come from; they go back to it at :meth:`close`.
     exchange : {"ordered", "jacobi"}
         Data exchange at each communication point (:class:`~orchestration.master.Master`).
+    keep_states : bool
+        Keep each component's state after initialisation (if its FMU can get and set its state)
+        and set it again, instead of a reset and Initialization Mode, for a later run with the
+        same parameter values and times (:mod:`.kept_states`).
 
     Raises
     ------
@@ -109,7 +67,8 @@ class RerunnableSystem:
         If an FMU cannot be loaded or instantiated.
     """
 
-    def __init__(self, spec: SystemSpec, step_size: float, pool: ComponentPool, exchange: str = "ordered"):
+    def __init__(self, spec: SystemSpec, step_size: float, pool: ComponentPool, exchange: str = "ordered",
+                 keep_states: bool = True):
         self.master = Master(spec, step_size, exchange, reuse_extraction=True, pool=pool, loop="c")
         self.pool, self.spec, self.step_size = pool, spec, float(step_size)
         self.loop_seconds = self.loop_cpu_seconds = 0.0
@@ -125,11 +84,26 @@ class RerunnableSystem:
             first = self.master._operations(self.ports, "ordered")
             plan = first if exchange == "ordered" else self.master._operations(self.ports, exchange)
             self.c_loop = self.master._c_loop(self.ports, first, plan, len(columns))
-            self.writers = [_Writer(p.component, spec.component(p.component.name).parameters) for p in self.ports]
+            self.writers = [ParameterWriter(p.component, spec.component(p.component.name).parameters) for p in self.ports]
             self.reinitializers = [p.component.reinitializer() for p in self.ports]
+            self.kept = [KeptStates(p.component) if keep_states and can_keep_states(p.component) else None
+                         for p in self.ports]
         except BaseException:
             self.close(reusable=False)
             raise
+
+    def index(self, component: str) -> int:
+        """Position of the component named ``component`` in the step order.
+
+        Parameters
+        ----------
+        component : str
+            Instance name.
+        """
+        for i, port in enumerate(self.ports):
+            if port.component.name == component:
+                return i
+        raise KeyError(f"no component {component!r} in the system")
 
     def column(self, name: str) -> int:
         """Index of the column ``name`` (``time``, ``component.output``) in the rows of :meth:`run`.
@@ -154,6 +128,22 @@ class RerunnableSystem:
             raise ValueError(f"stop_time - start_time = {stop_time - start_time!r} s must be > 0")
         return steps
 
+    def setup(self, parameters: Mapping[str, Mapping[str, object]], stop_time: float,
+              start_time: float = 0.0) -> "RunSetup":
+        """A run's parameter values converted to the FMUs' types, for :meth:`run_setup` (as many
+        times as wanted, and as the base of runs that change a few values: :meth:`RunSetup.changed`).
+
+        Parameters
+        ----------
+        parameters : mapping
+            Component name -> {parameter name -> value}, the names of ``spec``'s parameters.
+        stop_time, start_time : float
+            End and start of the run [s].
+        """
+        steps = self.steps(stop_time, start_time)
+        values = [w.convert(parameters[p.component.name]) for p, w in zip(self.ports, self.writers)]
+        return RunSetup(self, values, float(start_time), float(stop_time), steps)
+
     def run(self, parameters: Mapping[str, Mapping[str, object]], stop_time: float,
             start_time: float = 0.0, rows: np.ndarray | None = None) -> np.ndarray:
         """One run from ``start_time`` to ``stop_time`` [s]: the rows (time, then every output
@@ -174,8 +164,26 @@ class RerunnableSystem:
         FmuError
             A call failed; the system is closed (make a new one).
         """
-        h = self.step_size
-        steps = self.steps(stop_time, start_time)
+        return self.run_setup(self.setup(parameters, stop_time, start_time), rows)
+
+    def run_setup(self, setup: "RunSetup", rows: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`run` with the values of ``setup`` (from :meth:`setup` of this system).
+
+        Parameters
+        ----------
+        setup : RunSetup
+            The run's converted parameter values and times.
+        rows : numpy.ndarray, optional
+            Where to write the rows [per column], as in :meth:`run`.
+
+        Raises
+        ------
+        FmuError
+            A call failed; the system is closed (make a new one).
+        """
+        if setup.system is not self:
+            raise ValueError("the run's set-up was made by another system")
+        start_time, stop_time, steps = setup.start_time, setup.stop_time, setup.steps
         shape = (steps + 1, len(self.columns))
         if rows is None:
             rows = np.empty(shape)
@@ -183,16 +191,23 @@ class RerunnableSystem:
             raise ValueError(f"rows must be a C-contiguous float64 array of shape {shape}")
         try:
             fresh, self._fresh = self._fresh, False
-            for port, writer, reinitialize in zip(self.ports, self.writers, self.reinitializers):
+            for i, (port, writer, reinitialize, kept) in enumerate(zip(self.ports, self.writers, self.reinitializers,
+                                                                       self.kept)):
                 component = port.component
                 component.log.clear()
                 component.time = None
+                key = setup.key(i) if kept is not None and kept.in_use else None
+                if key is not None and kept.restore(key):  # as initialised by an earlier run
+                    component.time = start_time
+                    continue
                 if not fresh:  # the instance as after fmi2Instantiate, the start values restored
                     reinitialize.reset()
-                writer.write(parameters[component.name])
+                writer.write(setup.values[i])
                 reinitialize.initialize(start_time, stop_time)
+                if key is not None:
+                    kept.keep(key)
             started, cpu = time.perf_counter(), time.thread_time()
-            self.c_loop.run(rows, start_time, h, 0, steps, steps)
+            self.c_loop.run(rows, start_time, self.step_size, 0, steps, steps)
             self.loop_seconds += time.perf_counter() - started
             self.loop_cpu_seconds += time.thread_time() - cpu
         except BaseException:
@@ -208,5 +223,69 @@ class RerunnableSystem:
         reusable : bool
             Keep the loaded FMUs in the pool for later runs (False after a failure).
         """
+        for kept in getattr(self, "kept", ()):
+            if kept is not None:
+                kept.free()
+        self.kept = []
         components, self.components = getattr(self, "components", {}), {}
         self.master._unload(components, reusable)
+
+
+class RunSetup:
+    """One run's parameter values, converted to the FMUs' types once (per component, in the order
+    of its writer's names), and its start and stop time [s]; made by :meth:`RerunnableSystem.setup`.
+    The state keys (:func:`~orchestration.kept_states.state_key`) are made on first use and kept.
+
+    Parameters
+    ----------
+    system : RerunnableSystem
+        The system whose components the values are for.
+    values : list of list
+        Per component in step order, its converted parameter values [in their units].
+    start_time, stop_time : float
+        Start and end of the run [s].
+    steps : int
+        Communication steps of the run.
+    """
+
+    __slots__ = ("system", "values", "start_time", "stop_time", "steps", "_keys")
+
+    def __init__(self, system: RerunnableSystem, values: list, start_time: float, stop_time: float, steps: int):
+        self.system, self.values = system, values
+        self.start_time, self.stop_time, self.steps = start_time, stop_time, steps
+        self._keys: list = [None] * len(values)
+
+    def key(self, index: int) -> bytes:
+        """The state key of the ``index``-th component (in step order).
+
+        Parameters
+        ----------
+        index : int
+            Position of the component in the step order.
+        """
+        key = self._keys[index]
+        if key is None:
+            key = self._keys[index] = state_key(self.values[index], self.start_time, self.stop_time)
+        return key
+
+    def changed(self, component: str, values: Mapping[str, object]) -> "RunSetup":
+        """This set-up with ``values`` (parameter name -> value) of ``component`` changed; the
+        other components' values and keys are shared, not copied.
+
+        Parameters
+        ----------
+        component : str
+            Instance name of the component.
+        values : mapping
+            Some of its parameters, by name, with their new values.
+        """
+        index = self.system.index(component)
+        writer = self.system.writers[index]
+        converted = list(self.values[index])
+        for name, value in values.items():
+            converted[writer.position(name)] = writer.converted(name, value)
+        other = RunSetup(self.system, list(self.values), self.start_time, self.stop_time, self.steps)
+        other.values[index] = converted
+        other._keys = list(self._keys)
+        other._keys[index] = None
+        return other

@@ -400,8 +400,34 @@ static FmuState *new_state(Instance *inst, const char *function, size_t size)
         return NULL;
     }
     state->tag = STATE_TAG;
+    state->owner = NULL;
+    state->library = VARIABLES;
     state->size = size;
     return state;
+}
+
+static void take_snapshot(InstanceSnapshot *snap, const Instance *inst)
+{
+    snap->model = inst->model;
+    snap->state = inst->state;
+    snap->built = inst->built;
+    snap->parameters_changed = inst->parameters_changed;
+    snap->outputs_stale = inst->outputs_stale;
+    snap->start_time = inst->start_time;
+    snap->time = inst->time;
+    memcpy(snap->failure, inst->failure, sizeof snap->failure);
+}
+
+static void put_snapshot(Instance *inst, const InstanceSnapshot *snap)
+{
+    inst->model = snap->model; /* its pointers are into this very instance, as when it was got */
+    inst->state = snap->state;
+    inst->built = snap->built;
+    inst->parameters_changed = snap->parameters_changed;
+    inst->outputs_stale = snap->outputs_stale;
+    inst->start_time = snap->start_time;
+    inst->time = snap->time;
+    memcpy(inst->failure, snap->failure, sizeof inst->failure);
 }
 
 FmuState *state_capture(Instance *inst, const char *function)
@@ -419,6 +445,8 @@ FmuState *state_capture(Instance *inst, const char *function)
         w.data = state->bytes;
         w.n = 0;
         write_blob(&w, inst);
+        state->owner = inst;
+        take_snapshot(&state->snapshot, inst);
     }
     return state;
 }
@@ -560,6 +588,10 @@ int state_restore(Instance *inst, const char *function, const FmuState *state)
 {
     char why[LOG_CAPACITY + 256];
     FmuState *backup;
+    if (state->owner == inst && state->library == VARIABLES) { /* its own state: a copy of its memory */
+        put_snapshot(inst, &state->snapshot);
+        return 1;
+    }
     check_blob(state->bytes, state->size, why, sizeof why);
     if (why[0] != '\0') {
         log_formatted(inst, MODEL_ERROR, "%s '%s': %s: %s", MODEL_NAME, inst->name, function, why);

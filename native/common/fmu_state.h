@@ -4,9 +4,12 @@
  * pythonfmu flavour writes the same bytes).
  *
  * An FMU state of the layers is its serialized blob: fmiXGetFMUState serializes, fmiXSetFMUState
- * deserializes (so an in-memory state and a serialized one are restored by the same code). Every
- * number is written byte by byte in little-endian order: the bytes do not depend on the host's
- * endianness, struct padding or type sizes.
+ * deserializes, so a serialized state and an in-memory one are restored by the same checked code.
+ * One exception: a state set back into the very instance that got it (a host's roll-back, or a
+ * campaign that restores the state after initialisation instead of initialising again) is a copy
+ * of that instance's memory taken when it was got (InstanceSnapshot), copied back as it is: no
+ * check, no model rebuild. Every number of a blob is written byte by byte in little-endian order:
+ * the bytes do not depend on the host's endianness, struct padding or type sizes.
  *
  * None of this is on the step path: fmiXDoStep does no extra work for it.
  */
@@ -56,14 +59,27 @@ void state_get_f64v(StateReader *r, const char *what, double *values, int count,
 /* CRC-32 (zlib's, polynomial 0xEDB88320) of n bytes. */
 uint32_t state_crc32(const unsigned char *data, size_t n);
 
-/* An FMU state of the layers: its blob. */
+/* What of an Instance its FMU state holds (all of it but the host's name, resources, logger and
+ * logging flag, which the instance keeps). */
 typedef struct {
-    uint32_t tag; /* STATE_TAG: an FMU state of this layer */
+    Model model;
+    State state;
+    int built, parameters_changed, outputs_stale;
+    double start_time, time;
+    char failure[LOG_CAPACITY];
+} InstanceSnapshot;
+
+/* An FMU state of the layers: its blob, and for a state got from an instance that instance's memory. */
+typedef struct {
+    uint32_t tag;          /* STATE_TAG: an FMU state of this layer */
+    const Instance *owner; /* the instance it was got from (NULL: deserialized) */
+    const void *library;   /* VARIABLES of the library that got it: a state of another FMU is not a copy */
+    InstanceSnapshot snapshot; /* the owner's memory when it was got (unused if owner is NULL) */
     size_t size;
     unsigned char bytes[];
 } FmuState;
 
-/* The instance's state as a new FmuState (malloc; NULL with a logged message). */
+/* The instance's state as a new FmuState (malloc; NULL with a logged message), with its snapshot. */
 FmuState *state_capture(Instance *inst, const char *function);
 
 /* Whether `state` is an FmuState of this library (logged if not). */
@@ -73,8 +89,9 @@ int state_is_ours(Instance *inst, const char *function, const void *state);
  * model name, state token, payload structure); NULL with a logged message. */
 FmuState *state_from_bytes(Instance *inst, const char *function, const unsigned char *bytes, size_t size);
 
-/* Restore the instance from a checked blob; 0 (logged) if the model cannot be built from the
- * state's parameters: the instance is then as it was before the call. */
+/* Restore the instance: a state it got itself from its snapshot, any other from its blob after
+ * every check; 0 (logged) if the model cannot be built from the blob's parameters: the instance is
+ * then as it was before the call. */
 int state_restore(Instance *inst, const char *function, const FmuState *state);
 
 void state_free(FmuState *state);

@@ -237,11 +237,11 @@ def test_worker_of_another_build_joining_mid_campaign_is_named(dask_processes, f
     dask_processes.worker(address, "good")
     dask_processes.wait_for_workers(address, {"good"})
     out = tmp_path / "out"
-    run = dask_processes.campaign(_argv(600, fmu_dir, address, out), "late")
+    run = dask_processes.campaign(_argv(3000, fmu_dir, address, out), "late")  # long enough for a worker to join
     dask_processes.wait_until(lambda: len(_finished(out)) >= 2, 120, "2 finished tasks")
     dask_processes.worker(address, "late-other-build", env={"PYTHONPATH": str(_other_build(tmp_path / "other"))})
     late = dask_processes.wait_for_workers(address, {"late-other-build"})["late-other-build"]
     assert run.wait(timeout=120) == 1
     _, err = dask_processes.output("late")
     assert f"worker {late} differs from the client: orthoglide_model sources: " in err and "Traceback" not in err, err
-    assert 2 <= len(_finished(out)) < 600 - len(_expected_failures(600))  # stopped, not run to the end
+    assert 2 <= len(_finished(out)) < 3000 - len(_expected_failures(3000))  # stopped, not run to the end

@@ -343,12 +343,17 @@ def test_a_campaign_after_a_pythonfmu_run_in_the_same_script(fmu_dir, native_fmu
     assert "runs 6 failed 0" in done.stdout
 
 
-def test_the_fast_path_gives_the_reference_paths_outcomes_to_the_bit(native_fmu_dir):
-    """run_tasks (instances reset between runs, the metrics of a batch in numpy) against run_task
-    (fresh instances, pandas), task by task, a failing plant among them: the same outcomes."""
+@pytest.mark.parametrize("chunk", [16, 5])
+def test_the_fast_path_gives_the_reference_paths_outcomes_to_the_bit(native_fmu_dir, monkeypatch, chunk):
+    """run_tasks (instances reset between runs or set back to their state after initialisation,
+    the metrics of a chunk of tasks in numpy) against run_task (fresh instances, pandas), task by
+    task, a failing plant among them: the same outcomes, with chunks of all the tasks of a
+    controller and of fewer."""
+    from orthoglide.campaigns.montecarlo import fast_tasks
     from orthoglide.campaigns.montecarlo.execution import _task
 
-    cfg = MonteCarloConfig(samples=4, fmu_dir=str(native_fmu_dir), seed=3, overrides={2: {"platform_mass_error": -2.0}})
+    monkeypatch.setattr(fast_tasks, "CHUNK", chunk)
+    cfg = MonteCarloConfig(samples=7, fmu_dir=str(native_fmu_dir), seed=3, overrides={2: {"platform_mass_error": -2.0}})
     tasks = [_task(cfg, cfg.sample(i), c) for i in range(cfg.samples) for c in cfg.controllers]
     expected = [mc_worker.run_task(None, None, task) for task in tasks]
     assert sum(not e["ok"] for e in expected) == 3

@@ -1,7 +1,8 @@
 """The FMU state from a C host (hosts/state_host.c, FMI 3.0), host and FMU built with
 -fsanitize=address,undefined: a state saved and serialized after a step, deserialized into a fresh
 instance, right after instantiation (fmusim's --initial-fmu-state-file sequence) or after an
-initialisation and a step of its own, continues bit for bit as the uninterrupted run; the bad-input
+initialisation and a step of its own, continues bit for bit as the uninterrupted run, and so does
+an in-memory state set back into its own instance (roll-back) or into another one; the bad-input
 suite of the state (empty, header only, truncated, corrupted, another format version, other magic
 bytes, another model's state, a size of 1 GiB over a small buffer, a NULL state, a short array) is
 refused with fmi3Error and a logged message, with no sanitizer report, and the instance then goes
@@ -79,6 +80,10 @@ def test_save_restore_and_bad_blobs_under_the_sanitizers(host, native_fmi3_fmu_d
     for initialise in ("0", "1"):
         restored = _ok(run_host(host, "restore", library, token, resources, STEPS, SAVE, blob, initialise, *io))
         assert restored.stdout == saved.stdout, initialise  # the same "%.17g" text: bit for bit
+    # an in-memory state set back into its own instance (a copy of its memory) and into another
+    # instance (its checked blob): both continue as the uninterrupted run
+    rolled = _ok(run_host(host, "rollback", library, token, resources, STEPS, SAVE, "-", "-", *io))
+    assert rolled.stdout == 3 * saved.stdout
     bad = _ok(run_host(host, "bad", library, token, resources, STEPS, SAVE, blob, other_blob, *io))
     cases = dict(line.split()[1:] for line in bad.stdout.splitlines() if line.startswith("case "))
     assert cases == {**{name: "3" for name in BAD}, "free_null": "0"}

@@ -13,6 +13,11 @@
  *   state_host bad <library> <token> <resource-path> <steps> <save_at> <blob-file> <other-blob-file> [i:...] [o:...]
  *       initialise, step save_at times, then feed bad blobs (printed "case <name> <status>"), then
  *       step on from save_at as if nothing happened
+ *   state_host rollback <library> <token> <resource-path> <steps> <save_at> <unused> <unused> [i:...] [o:...]
+ *       initialise, step save_at times, get the state (in memory, not serialized), step on; set it
+ *       back into the same instance (its own state: a copy of its memory), step on again; set it
+ *       into a second instance, initialised and stepped once first (another's state: the checked
+ *       blob), step on there: the rows from save_at three times
  *
  * Every mode prints, for each step k >= save_at, one line: the outputs after step k ("%.17g").
  * Exit code 0 when every expected call went through, 1 when one failed, 2 for a usage error.
@@ -182,6 +187,28 @@ static int bad_blobs(fmi3Instance c, const unsigned char *good, size_t n, const 
     return ok && state == NULL;
 }
 
+/* The rollback mode (file comment): 0 if a call failed. */
+static int roll_back(fmi3Instance c, int steps, int save_at)
+{
+    fmi3FMUState state = NULL;
+    fmi3Instance d;
+    int k, ok = initialise(c);
+    for (k = 0; ok && k < save_at; k++) ok = step(c, k, 0);
+    ok = ok && F.get_state(c, &state) == fmi3OK;
+    for (k = save_at; ok && k < steps; k++) ok = step(c, k, 1);
+    ok = ok && F.set_state(c, state) == fmi3OK;
+    for (k = save_at; ok && k < steps; k++) ok = step(c, k, 1);
+    if (ok && (d = fresh()) != NULL) {
+        ok = initialise(d) && step(d, 0, 0) && F.set_state(d, state) == fmi3OK;
+        for (k = save_at; ok && k < steps; k++) ok = step(d, k, 1);
+        F.free_instance(d);
+    } else {
+        ok = 0;
+    }
+    F.free_state(c, &state);
+    return ok;
+}
+
 int main(int argc, char **argv)
 {
     const char *mode = argc > 1 ? argv[1] : "";
@@ -189,8 +216,9 @@ int main(int argc, char **argv)
     fmi3Instance c;
     size_t n = 0, m = 0;
     unsigned char *blob = NULL, *other = NULL;
-    if (argc < 8 || (strcmp(mode, "save") && strcmp(mode, "restore") && strcmp(mode, "bad"))) {
-        fprintf(stderr, "usage: state_host save|restore|bad <library> <token> <resource-path> <steps> <save_at> "
+    if (argc < 8 || (strcmp(mode, "save") && strcmp(mode, "restore") && strcmp(mode, "bad") &&
+                     strcmp(mode, "rollback"))) {
+        fprintf(stderr, "usage: state_host save|restore|bad|rollback <library> <token> <resource-path> <steps> <save_at> "
                         "<blob-file> [<initialise>|<other-blob-file>] [i:vr=value ...] [o:vr ...]\n");
         return 2;
     }
@@ -222,6 +250,8 @@ int main(int argc, char **argv)
         if (ok && atoi(argv[8]) == 1) ok = initialise(c) && step(c, 0, 0);
         ok = ok && restore(c, blob, n);
         for (k = save_at; ok && k < steps; k++) ok = step(c, k, 1);
+    } else if (!strcmp(mode, "rollback")) {
+        ok = roll_back(c, steps, save_at);
     } else {
         ok = (blob = read_file(argv[7], &n)) != NULL && (other = read_file(argv[8], &m)) != NULL && initialise(c);
         for (k = 0; ok && k < save_at; k++) ok = step(c, k, 0);

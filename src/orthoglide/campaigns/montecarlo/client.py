@@ -32,8 +32,14 @@ _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to d
 # samples the running task every 10 ms), the event loops' 20 ms tick and the 0.5 s system monitor.
 # Measured on an idle 2-worker cluster: the client's process 5.8 % of a core, each worker 4 %; with
 # these 2.0 % and 0.8 %.
+# Every client, also of a remote cluster: Dask keeps the last `low-level-log-length` messages each
+# batched connection sent (1000 by default), for debugging. The client's to the scheduler are the
+# submitted batches, about 75 KB each: 1000 of them held the client's memory growing by about 0.5 KB
+# per task for the first 250 000 tasks of a campaign (measured: 118 MB at 3 000 tasks, 145 MB at
+# 57 000). 32 keep what a developer reads, and the same bound holds the in-process scheduler's logs.
+_CLIENT = {"distributed.admin.low-level-log-length": 32}
 _LOCAL_CLUSTER = {"distributed.scheduler.worker-saturation": "inf", "distributed.worker.profile.enabled": False,
-                  "distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s"}
+                  "distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s", **_CLIENT}
 
 
 def open_client(scheduler: str | None, workers: int | None, connect_timeout: float, tls: TlsFiles | None = None):
@@ -44,7 +50,8 @@ def open_client(scheduler: str | None, workers: int | None, connect_timeout: flo
     if scheduler is not None:
         address = check_scheduler_address(scheduler)
         try:
-            client = Client(address, timeout=connect_timeout, security=security(tls) if tls else None)
+            with dask.config.set(_CLIENT):
+                client = Client(address, timeout=connect_timeout, security=security(tls) if tls else None)
         except (OSError, TimeoutError, TypeError) as err:  # TypeError: Dask's, a tls:// address without TLS files
             raise MonteCarloError(connection_error(address, err, connect_timeout, tls)) from None
         return client, None

@@ -128,7 +128,20 @@ def _batch_size(left: int, threads: int) -> int:
     return max(min(left, _MIN_BATCH), min(_MAX_BATCH, left // (_BATCHES_PER_THREAD * max(1, threads))))
 
 
-def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress, store: Store,
+def _install(client, config: MonteCarloConfig) -> tuple[str, str]:
+    """Install the campaign's FMUs on every worker, present or joining later (the :class:`FmuBundle`
+    plugin, which also prepares each controller's system there); returns (digest, plugin name)."""
+    bundle, digest = _bundle(config)
+    plugin = f"orthoglide-fmus-{digest[:16]}"
+    warm_up = [_task(config, config.sample(0), c) for c in config.controllers]
+    try:
+        client.register_plugin(FmuBundle(bundle, digest, warm_up), name=plugin)
+    except Exception as err:  # a worker could not write the files (disk full, permissions)
+        raise ClusterError(f"could not install the FMUs on the workers: {type(err).__name__}: {err}") from None
+    return digest, plugin
+
+
+def _compute(client, digest: str, tasks, progress: CampaignProgress, store: Store,
              cluster_timeout: float, to_run: int, breakdown: Breakdown) -> int:
     """Run ``tasks`` on ``client`` with a bounded number in flight, recording each as it finishes.
 
@@ -140,13 +153,6 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
 
     expected = describe_environment()
     watchdog = Watchdog(client, cluster_timeout)
-    bundle, digest = _bundle(config)
-    plugin = f"orthoglide-fmus-{digest[:16]}"
-    try:
-        client.register_plugin(FmuBundle(bundle, digest), name=plugin)
-    except Exception as err:  # a worker could not write the files (disk full, permissions)
-        raise ClusterError(f"could not install the FMUs on the workers: {type(err).__name__}: {err}") from None
-    del bundle
     in_flight: dict = {}
     exhausted, runs, order, last_sample, submitted = False, 0, 0, None, 0
     try:
@@ -187,10 +193,8 @@ def _compute(client, config: MonteCarloConfig, tasks, progress: CampaignProgress
                 raise SchedulerLost("the scheduler cancelled the campaign's tasks (did it restart?)") from None
             runs += _record(done, in_flight, watchdog, store, progress, breakdown)
     finally:
-        if client.status == "running":
-            if in_flight:
-                client.cancel(list(in_flight))
-            forget_plugin(client, plugin)
+        if client.status == "running" and in_flight:
+            client.cancel(list(in_flight))
         progress.close()
 
 
@@ -283,10 +287,15 @@ def run_montecarlo(config: MonteCarloConfig, out: str | Path = DEFAULT_OUT, *, s
                     client, cluster = open_client(scheduler, workers, connect_timeout, tls)
                 try:
                     n_workers = check_workers(client, describe_environment(), cluster_timeout)
-                    shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
-                    start, cpu = time.perf_counter(), time.process_time()
-                    runs = _compute(client, config, tasks, shown, store, cluster_timeout, to_run, breakdown)
-                    wall, client_cpu = time.perf_counter() - start, time.process_time() - cpu
+                    digest, plugin = _install(client, config)
+                    try:
+                        shown = CampaignProgress(config.samples, complete, _RUNS_PER_TASK * to_run, enabled=progress)
+                        start, cpu = time.perf_counter(), time.process_time()
+                        runs = _compute(client, digest, tasks, shown, store, cluster_timeout, to_run, breakdown)
+                        wall, client_cpu = time.perf_counter() - start, time.process_time() - cpu
+                    finally:
+                        if client.status == "running":
+                            forget_plugin(client, plugin)
                 except SchedulerLost:
                     quiet_client_logs()  # its reconnect attempts end in tracebacks that say no more
                     raise

@@ -22,9 +22,14 @@ from typing import Mapping
 
 import numpy as np
 
-__all__ = ["run_fast", "TaskTimes"]
+__all__ = ["run_fast", "prepare", "TaskTimes", "CHUNK"]
 
 _SYSTEMS: dict[tuple, "_Prepared"] = {}  # per worker process: campaign setting -> prepared system
+# Tasks whose rows are held at once, their metrics computed together. A batch's rows written into
+# fresh memory cost a page fault per 4 KiB and miss every cache (about 0.17 MB per run): a few
+# tasks' rows written again and again stay mapped and in the caches, as the floor's do, and 16
+# tasks make the metrics' numpy calls as few as a whole batch nearly does.
+CHUNK = 16
 
 
 class TaskTimes:
@@ -75,42 +80,41 @@ class _Prepared:
         self.t_start, self.t_end = traj.start_delay, traj.end_time
         self.load_time = task["load_time"]
         self.system = RerunnableSystem(spec, SAMPLE_TIME, pool)
-        plant = self.system.components["plant"]
-        self.types = {name: plant.variable(name).type for name in task["parameters"]}
+        self.tracking_setup = self.system.setup(self.tracking, self.tracking_stop)
+        self.load_setup = self.system.setup(self.load, self.load_stop)
         column = self.system.column
         self.q_ref = [column(f"trajectory.q_ref_{i}") for i in (1, 2, 3)]
         self.q = [column(f"plant.q_{i}") for i in (1, 2, 3)]
         self.forces = [column(f"controller.force_{i}") for i in (1, 2, 3)]
         self.picked = self.q_ref + self.q + self.forces
+        self._buffers = None
 
-    def plant(self, base: Mapping, task: Mapping, **changes) -> dict:
-        from orchestration.parameter_types import convert_parameter
-
-        values = dict(base)
-        values.update(changes)
-        for name, value in task["parameters"].items():
-            values[name] = convert_parameter(f"plant.{name}", value, self.types[name])
-        return values
-
-    def loops(self, task: Mapping, rows: tuple) -> None:
-        """The three runs of ``task`` into ``rows`` (noisy tracking, clean tracking, load step)."""
+    def setups(self, task: Mapping) -> tuple:
+        """The set-ups of the three runs of ``task`` (noisy tracking, clean tracking, load step):
+        the first task's, with this task's drawn plant parameters and noise seed."""
         from .draws import NOISE_SEED_LIMIT
 
         seed = task["noise_seed"]
         if not (isinstance(seed, int) and not isinstance(seed, bool) and 0 <= seed <= NOISE_SEED_LIMIT):
             raise ValueError(f"noise seed {seed!r} out of range")  # the reference path says it
-        noisy = dict(self.tracking, plant=self.plant(self.tracking["plant"], task, seed=seed))
-        clean = dict(noisy, plant=dict(noisy["plant"], position_noise_variance=0.0))
-        load = dict(self.load, plant=self.plant(self.load["plant"], task))
-        self.system.run(noisy, self.tracking_stop, rows=rows[0])
-        self.system.run(clean, self.tracking_stop, rows=rows[1])
-        self.system.run(load, self.load_stop, rows=rows[2])
+        drawn = task["parameters"]
+        noisy = self.tracking_setup.changed("plant", {**drawn, "seed": seed})
+        clean = noisy.changed("plant", {"position_noise_variance": 0.0})
+        return noisy, clean, self.load_setup.changed("plant", drawn)
+
+    def loops(self, task: Mapping, rows: tuple) -> None:
+        """The three runs of ``task`` into ``rows`` (noisy tracking, clean tracking, load step)."""
+        for setup, block in zip(self.setups(task), rows):
+            self.system.run_setup(setup, rows=block)
 
     def buffers(self, n: int) -> tuple:
-        """Rows for the three runs of ``n`` tasks: (n, steps + 1, columns) each."""
-        width = len(self.system.columns)
-        return tuple(np.empty((n, self.system.steps(stop) + 1, width))
-                     for stop in (self.tracking_stop, self.tracking_stop, self.load_stop))
+        """Rows for the three runs of ``n`` tasks (:data:`CHUNK` at most, in a campaign): (n, steps
+        + 1, columns) each, views of the same arrays every time (written again, not allocated again)."""
+        if self._buffers is None or len(self._buffers[0]) < n:
+            width = len(self.system.columns)
+            self._buffers = tuple(np.empty((max(n, CHUNK), self.system.steps(stop) + 1, width))
+                                  for stop in (self.tracking_stop, self.tracking_stop, self.load_stop))
+        return tuple(b[:n] for b in self._buffers)
 
     def metrics(self, noisy: np.ndarray, clean: np.ndarray, hold: np.ndarray) -> list[dict]:
         """The metrics of tasks whose runs are ``noisy``, ``clean`` and ``hold`` (each (tasks, rows,
@@ -167,8 +171,8 @@ def run_fast(tasks: list[Mapping], fmu_dir: str | None, pool) -> list[tuple[dict
     """The outcome and times of each of ``tasks`` on this process' prepared systems (made on first
     use); an outcome is None where the fast path failed (the caller runs the reference path).
 
-    The runs of the tasks of one setting go into one block of rows and their metrics are computed
-    over the block (their time is shared out evenly among the tasks).
+    The runs of up to :data:`CHUNK` tasks of one setting go into one block of rows and their
+    metrics are computed over the block (their time is shared out evenly among those tasks).
 
     Parameters
     ----------
@@ -188,6 +192,31 @@ def run_fast(tasks: list[Mapping], fmu_dir: str | None, pool) -> list[tuple[dict
     return results
 
 
+def prepare(tasks: list[Mapping], fmu_dir: str, pool) -> int:
+    """Prepare this process' systems for the settings of ``tasks`` (their FMUs in ``fmu_dir``)
+    ahead of their runs; returns how many are ready. Never raises: a setting that cannot be
+    prepared is left to its tasks, whose reference path reports why.
+
+    Parameters
+    ----------
+    tasks : list of mapping
+        Tasks of :func:`.worker.run_task` (one per setting is enough).
+    fmu_dir : str
+        Folder of the FMUs.
+    pool : orchestration.ComponentPool
+        The worker process' loaded FMUs.
+    """
+    ready = 0
+    for task in tasks:
+        key = _setting(task, fmu_dir)
+        try:
+            _prepared(key, task, pool)
+            ready += 1
+        except Exception:  # noqa: BLE001 - the tasks' own runs report it
+            _drop(key)
+    return ready
+
+
 def _prepared(key: tuple, task: Mapping, pool) -> "_Prepared":
     prepared = _SYSTEMS.get(key)
     if prepared is None:
@@ -202,6 +231,11 @@ def _drop(key: tuple) -> None:
 
 
 def _run_group(key: tuple, tasks: list[Mapping], indices: list[int], results: list, pool) -> None:
+    for start in range(0, len(tasks), CHUNK):
+        _run_chunk(key, tasks[start:start + CHUNK], indices[start:start + CHUNK], results, pool)
+
+
+def _run_chunk(key: tuple, tasks: list[Mapping], indices: list[int], results: list, pool) -> None:
     buffers, done, source = None, [], None
     for j, task in enumerate(tasks):
         times = results[indices[j]][1]

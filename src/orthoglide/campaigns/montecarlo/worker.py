@@ -38,16 +38,22 @@ def _pool():
 
 
 class FmuBundle(WorkerPlugin):
-    """Dask worker plugin carrying the campaign's FMU files (name -> bytes) and their digest.
+    """Dask worker plugin carrying the campaign's FMU files (name -> bytes) and their digest, and
+    tasks to prepare the worker with.
 
     Registered with ``client.register_plugin(FmuBundle(...), name=...)``; on every worker, present
-    or joining later, :meth:`setup` writes the files into its local directory."""
+    or joining later, :meth:`setup` writes the files into its local directory, then prepares the
+    systems of ``warm_up`` (one task per campaign setting: its FMUs loaded and instantiated, its
+    set-up made, :func:`.fast_tasks.prepare`), so that the worker's first batch does not pay for them."""
 
-    def __init__(self, files: Mapping[str, bytes], digest: str):
-        self.files, self.digest = dict(files), digest
+    def __init__(self, files: Mapping[str, bytes], digest: str, warm_up: list[Mapping] = ()):
+        self.files, self.digest, self.warm_up = dict(files), digest, list(warm_up)
 
     def setup(self, worker) -> None:
-        _worker_fmu_dir(self.files, self.digest, Path(worker.local_directory))
+        from .fast_tasks import prepare
+
+        folder = _worker_fmu_dir(self.files, self.digest, Path(worker.local_directory))
+        prepare(self.warm_up, folder, _pool())
 
     def teardown(self, worker) -> None:
         from .fast_tasks import close_all
