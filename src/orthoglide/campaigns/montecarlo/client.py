@@ -29,7 +29,8 @@ _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to d
 # batch to a worker at once (by default it holds back all but about one per worker thread, and a
 # worker that finishes one waits a round trip to the scheduler for the next); and no scheduler,
 # worker or nanny does what only a dashboard would show: the workers' statistical profiler (it
-# samples the running task every 10 ms), the event loops' 20 ms tick and the 0.5 s system monitor.
+# samples the running task every 10 ms), the event loops' 20 ms tick and the 0.5 s system monitor;
+# and the nannies (in the client's process) read their worker's memory every second, not every 0.1 s.
 # Measured on an idle 2-worker cluster: the client's process 5.8 % of a core, each worker 4 %; with
 # these 2.0 % and 0.8 %.
 # Every client, also of a remote cluster: Dask keeps the last `low-level-log-length` messages each
@@ -39,7 +40,8 @@ _UNREGISTER_S = 5.0  # how long the end of a campaign waits for the workers to d
 # 57 000). 32 keep what a developer reads, and the same bound holds the in-process scheduler's logs.
 _CLIENT = {"distributed.admin.low-level-log-length": 32}
 _LOCAL_CLUSTER = {"distributed.scheduler.worker-saturation": "inf", "distributed.worker.profile.enabled": False,
-                  "distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s", **_CLIENT}
+                  "distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
+                  "distributed.worker.memory.monitor-interval": "1s", **_CLIENT}
 
 
 def open_client(scheduler: str | None, workers: int | None, connect_timeout: float, tls: TlsFiles | None = None):
