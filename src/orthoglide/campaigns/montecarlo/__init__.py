@@ -19,16 +19,20 @@ not on N, so a campaign of 100 samples begins with the 10 of a campaign of 10.
 Execution. A task is one (sample, controller) and its three simulations; consecutive tasks go to a
 worker together as one Dask task (many at first, fewer towards the end: each batch takes a share of
 the tasks left, :func:`~.execution._batch_size`). A worker process keeps each FMU instantiated
-between runs (:mod:`.fast_tasks`, :class:`orchestration.rerun.RerunnableSystem`: ``fmi2Reset``
-between runs, the set-up once per process, the metrics of a batch in numpy; the numbers of the
-reference path, :func:`~.worker.run_task`, to the bit, which also runs any task that fails there). By default a
+between runs (:mod:`.fast_tasks`, :class:`orchestration.rerun.RerunnableSystem`: the plant reset
+with ``fmi2Reset`` and initialised again, the trajectory generator and the controller set back to
+their state after initialisation with ``fmi2SetFMUstate``, the set-up once per process, the metrics
+of 16 tasks at a time in numpy; the numbers of the reference path, :func:`~.worker.run_task`, to
+the bit, which also runs any task that fails there). By default a
 :class:`distributed.LocalCluster` over the machine's cores (processes, one thread each, on
 127.0.0.1); or an existing cluster (``--scheduler tcp://host:port``, docs/cluster.md), whose workers
 need this package installed: before the campaign every worker's environment (Python, library
 versions, a hash of the package sources) is compared with the client's, and a worker that lacks the
 package or differs is named in the error. The FMU files travel as bytes in a worker plugin
 (:class:`~.worker.FmuBundle`), which the scheduler also hands to workers that join later; each
-worker process writes them to its local directory once and loads its own instances from there. The
+worker process writes them to its local directory once, loads its own instances from there and
+prepares each controller's system, before the first batch (the compute phase, whose runs per second
+the campaign prints, starts once every worker has done so). The
 client keeps a bounded number of tasks in flight (a few batches per worker thread) and records the
 finished tasks in the campaign's SQLite database, ``DIR/campaign.sqlite``, one transaction per
 arriving batch (:mod:`.store`): memory does not grow with N, the number of files does not grow with
@@ -50,7 +54,7 @@ Modules: :mod:`.draws` (the seeded plants), :mod:`.config` (settings, their chec
 check), :mod:`.worker` (a batch of tasks on a Dask worker), :mod:`.client` (the Dask client, its watchdog
 and clean-up), :mod:`.execution` (the batches in flight, :func:`run_montecarlo`), :mod:`.progress` (samples, runs/s, time left), :mod:`.store` (the
 database, its merge of a task recorded twice, ``--resume`` and the export of the tables),
-:mod:`.fast_tasks` (a worker's tasks on instances reset between runs), :mod:`.breakdown` (where the
+:mod:`.fast_tasks` (a worker's tasks on instances kept between runs), :mod:`.breakdown` (where the
 time goes), :mod:`.tls` (the TLS
 files' checks and the connection errors), :mod:`.statistics` (percentiles, claim frequencies
 and intervals), :mod:`.plots` (box plots), :mod:`.summary` (the tables and SUMMARY.md). The

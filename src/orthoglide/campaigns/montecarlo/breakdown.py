@@ -1,8 +1,10 @@
 """Where a campaign's time goes, per simulation run: the master's C loop, the metrics, the set-up
 and instantiation (everything else a worker does for a task: parameters, fmi2Reset and
-initialisation, loading the FMUs on first use, the reference path of a failed task), Dask and the
+initialisation or the restored states, the reference path of a failed task), Dask and the
 transport (the workers' time outside their tasks: scheduling, serialisation, waiting for the
-client), and the store (the client's transactions).
+client), and the store (the client's transactions). The compute phase starts once the FMUs are
+installed on the workers and each has prepared its systems (:class:`~.worker.FmuBundle`), as the
+floor of ``bench/montecarlo_floor.py`` counts only its loops.
 
 The first three are measured by the workers on their clocks and sent with each outcome
 (``outcome["seconds"]``), the store by the client; Dask/transport is the rest of the workers'

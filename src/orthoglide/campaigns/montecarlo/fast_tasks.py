@@ -11,6 +11,11 @@ noise seed). The metrics are those of :func:`~orthoglide.analysis.table.run_metr
 :func:`~orthoglide.analysis.load_step.load_step_metrics`, computed on the rows with the same numpy
 functions over arrays laid out as pandas gives them (columns contiguous), so equal to the bit.
 
+A run resets and initialises the plant (its drawn parameters change every run) and sets the
+trajectory generator and the controller back to their state after the first initialisation with the
+same parameters (:mod:`orchestration.kept_states`): the same state to the bit, without the
+trajectory's feasibility check at every run.
+
 A task whose fast path raises anything is run again on the reference path, which gives the failure
 its stage and message as before (the fast path's system is closed and made anew)."""
 

@@ -171,7 +171,7 @@ def run_tasks(bundle: Mapping[str, bytes] | None, digest: str | None, tasks: lis
     """Worker: the outcomes of a batch of (sample, controller) tasks, in order; never raises.
     One Dask task for several saves its per-task cost (client, scheduler, transfer).
 
-    Each task runs on the fast path (:mod:`.fast_tasks`: instances reset between runs, the set-up
+    Each task runs on the fast path (:mod:`.fast_tasks`: instances kept between runs, the set-up
     done once per process, the metrics in numpy; the same numbers), a task whose fast path fails
     on :func:`run_task`'s reference path (which names the failure's stage). Every outcome carries
     its ``seconds`` (``loop``, ``metrics``, ``total`` on the worker) for the campaign's breakdown."""
