@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import zipfile
+from pathlib import Path
 
 import pytest
 from fmpy.ssp.ssd import read_ssd
@@ -106,3 +107,33 @@ def test_export_ssp_command(fmu_dir, tmp_path, capsys):
     assert system.export["host"] == "libcosim"
     assert system.component("controller").source == "resources/RgpcController.fmu"
     assert "--exchange" not in parser.format_help()
+
+
+def test_the_same_fmus_give_the_same_ssp_bytes(fmu_dir, tmp_path, monkeypatch):
+    """Exported twice, 2 s apart, under another time zone and umask, the FMU files touched in
+    between: the same bytes, every entry dated like the newest entry of the FMUs, mode 0644."""
+    import os
+    import shutil
+    import time
+
+    from orthoglide.interop.ssp_archive import newest_entry_date
+
+    folder = shutil.copytree(fmu_dir, tmp_path / "fmus")
+    first = export_ssp(short_scenario("gpc", folder), tmp_path / "a.ssp", host="ecos").read_bytes()
+    time.sleep(2)
+    for fmu in folder.glob("*.fmu"):
+        os.utime(fmu)
+    monkeypatch.setenv("TZ", "Asia/Kolkata")
+    time.tzset()
+    old_mask = os.umask(0o077)
+    try:
+        second = export_ssp(short_scenario("gpc", folder), tmp_path / "b.ssp", host="ecos")
+    finally:
+        os.umask(old_mask)
+        monkeypatch.undo()
+        time.tzset()
+    assert second.read_bytes() == first
+    with zipfile.ZipFile(second) as zf:
+        fmus = [tmp_path / "fmus" / Path(n).name for n in zf.namelist() if n.endswith(".fmu")]
+        assert {tuple(i.date_time) for i in zf.infolist()} == {newest_entry_date(fmus)}
+        assert {i.external_attr >> 16 for i in zf.infolist()} == {0o100644}

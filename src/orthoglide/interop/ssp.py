@@ -38,6 +38,7 @@ from fmpy import read_model_description
 
 from ..simulation.scenarios import SAMPLE_TIME, Scenario, build_system
 from ..errors import SspError
+from .ssp_archive import write_ssp_archive
 
 __all__ = ["HOSTS", "HOST_EXCHANGE", "export_ssp", "read_ssp", "SspSystem", "SspError", "PARAMETER_SET"]
 
@@ -283,39 +284,14 @@ def export_ssp(scenario: Scenario, out: str | Path, host: str = "ecos") -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
     try:
-        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-            zf.writestr("SystemStructure.ssd", ssd)
-            for c in spec.components:
-                variables = {v.name: v for v in mds[c.name].modelVariables}
-                zf.writestr(f"resources/{c.name}.ssv", _ssv(c.name, c.parameters, variables))
-                # FMUs are zip archives already: store them without recompressing, and their
-                # entries stored too (_stored_fmu)
-                zf.writestr(zipfile.ZipInfo.from_file(c.path, sources[c.name]), _stored_fmu(c.path),
-                            compress_type=zipfile.ZIP_STORED)
+        parameter_sets = {c.name: _ssv(c.name, c.parameters, {v.name: v for v in mds[c.name].modelVariables})
+                          for c in spec.components}
+        write_ssp_archive(tmp, ssd, parameter_sets, {c.name: (sources[c.name], Path(c.path)) for c in spec.components})
         tmp.replace(out)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     return out
-
-
-def _stored_fmu(path: str | Path) -> bytes:
-    """The FMU at ``path`` with every entry stored uncompressed (same names, order, dates and
-    contents), as pythonfmu packs its FMUs. Hosts unzip every FMU of an SSP at each run; measured
-    (docs/hosts/libcosim.md): a 10-step libcosim run of the native GPC SSP took 24 ms with the
-    native FMUs deflated and 18 ms with them stored; ecos (which unzips with the ``unzip``
-    program) did not change. The SSP grows from 0.7 to 1.8 MB."""
-    import io
-
-    with zipfile.ZipFile(path) as fmu:
-        entries = fmu.infolist()
-        if all(e.compress_type == zipfile.ZIP_STORED for e in entries):
-            return Path(path).read_bytes()
-        buffer = io.BytesIO()
-        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as stored:
-            for entry in entries:
-                stored.writestr(entry, fmu.read(entry), compress_type=zipfile.ZIP_STORED)
-    return buffer.getvalue()
 
 
 def _escape(text: str) -> str:
