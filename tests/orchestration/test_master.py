@@ -77,6 +77,9 @@ def test_results_are_readable_and_carry_a_sidecar(scenario, tmp_path):
     assert meta["seed"] == 0 and meta["error"] is None
     assert set(meta["fmus"]) == {"trajectory", "controller", "plant"}
     assert len(meta["fmus"]["plant"]["sha256"]) == 64 and meta["versions"]["fmpy"]
+    from orthoglide.environment import lock_sha256
+
+    assert meta["lock"]["sha256"] == lock_sha256() and meta["lock"]["off_lock"] == {}  # .venv is the lock
 
 
 class _Tracked(FmuComponent):

@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import platform
 from dataclasses import asdict
-from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
@@ -16,9 +14,13 @@ from orchestration.checkpoint import Checkpoint, write_checkpoint
 from orchestration.results import ensure_writable_folder
 
 from .scenarios import SAMPLE_TIME, Scenario, build_system
+from ..environment import installed_versions, lock_record
 from ..errors import RunRejected, RunFailed
 
 __all__ = ["run_scenario", "run_system", "RunFailed", "RunRejected", "provenance"]
+
+
+_SIDECAR_VERSIONS = ("fmpy", "pythonfmu", "numpy", "orthoglide-fmi")  # a run's software, beside Python's
 
 
 def _file_hash(path: Path) -> str:
@@ -26,17 +28,14 @@ def _file_hash(path: Path) -> str:
 
 
 def provenance(spec, fmu_dir: str) -> dict:
-    """FMU file hashes, the build's source hash and software versions for a side-car."""
+    """FMU file hashes, the build's source hash, software versions and the lock the environment was
+    installed from (:func:`orthoglide.environment.lock_record`: its SHA-256 and any package off it)
+    for a side-car."""
     manifest = Path(fmu_dir) / "manifest.json"
     build = json.loads(manifest.read_text()) if manifest.exists() else {}
-    versions = {"python": platform.python_version()}
-    for name in ("fmpy", "pythonfmu", "numpy", "orthoglide-fmi"):
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = "not installed"
     return {"fmus": {c.name: {"path": str(c.path), "sha256": _file_hash(c.path)} for c in spec.components},
-            "build_source_hash": build.get("source_hash"), "versions": versions}
+            "build_source_hash": build.get("source_hash"), "versions": installed_versions(_SIDECAR_VERSIONS),
+            "lock": lock_record()}
 
 
 def run_scenario(scenario: Scenario, out: str | Path | None = None,
