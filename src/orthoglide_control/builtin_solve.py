@@ -71,7 +71,10 @@ def resolve_builtins(folder: Path | None = None):
 
 
 def update_builtins(folder: Path | None = None, progress: Callable[[str], None] = print) -> int:
-    """Re-solve the six designs, print how each moved, and write them with their provenance.
+    """Re-solve the six designs, print how each moved, and write those that moved beyond a
+    tolerance of :mod:`~orthoglide_control.design_drift` (or have no valid committed file) with
+    their provenance; a design re-solved within every tolerance (numpy on another CPU moves the
+    RGPC's last digits) keeps its committed file, so the data does not follow the machine.
 
     Parameters
     ----------
@@ -99,7 +102,10 @@ def update_builtins(folder: Path | None = None, progress: Callable[[str], None] 
         else:
             for line in drift_lines(title, drifts):
                 progress(line)
-            moved += not all(d.ok for d in drifts)
+            if all(d.ok for d in drifts):  # e.g. numpy on another CPU: the committed design stays
+                progress(f"{title}: within every tolerance (file and its provenance kept)")
+                continue
+            moved += 1
         write_builtin(builtin_record_of(resolved, stamp), folder)
         written += 1
     progress(f"wrote {written} built-in design(s) ({moved} moved beyond tolerance or new); "

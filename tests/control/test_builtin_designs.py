@@ -80,10 +80,27 @@ def test_an_update_keeps_identical_designs_and_rewrites_a_moved_one(tmp_path):
     lines = []
     assert update_builtins(folder, lines.append) == 1
     report = "\n".join(lines)
-    assert "rgpc_delay0.json: unchanged to the bit" in report
+    # (to the bit on this CPU; within the tolerances where numpy dispatches other kernels, as under
+    # `make test-baseline-cpu`: either way the file stays)
+    assert ("rgpc_delay0.json: unchanged to the bit" in report
+            or "rgpc_delay0.json: within every tolerance (file and its provenance kept)" in report)
     assert "MOVED R " in report and "ctc_delay1.json" in report
     assert builtin_path("rgpc", 0, folder).read_bytes() == before  # provenance kept where nothing moved
     assert builtin_design("ctc", 1, folder).R == builtin_design("ctc", 1).R  # the moved one re-solved
+
+
+def test_an_update_keeps_a_design_that_moved_within_the_tolerances(tmp_path):
+    """As on a CPU whose numpy kernels move the last digits: the committed file stays, byte for byte."""
+    folder = _copy(tmp_path)
+    path = builtin_path("gpc", 0, folder)
+    record = json.loads(path.read_text())
+    record["rst"]["R"][0] *= 1 + 1e-3 * TOLERANCES["coefficients"]
+    path.write_text(json.dumps(record))
+    before = path.read_bytes()
+    lines = []
+    assert update_builtins(folder, lines.append) == 0
+    assert "gpc_delay0.json: within every tolerance (file and its provenance kept)" in "\n".join(lines)
+    assert path.read_bytes() == before
 
 
 def test_the_built_fmus_carry_the_committed_designs(fmu_dir):
