@@ -27,7 +27,7 @@ from typing import Mapping
 
 import numpy as np
 
-__all__ = ["run_fast", "prepare", "TaskTimes", "CHUNK"]
+__all__ = ["run_fast", "prepare", "task_scenarios", "TaskTimes", "CHUNK"]
 
 _SYSTEMS: dict[tuple, "_Prepared"] = {}  # per worker process: campaign setting -> prepared system
 # Tasks whose rows are held at once, their metrics computed together. A batch's rows written into
@@ -58,6 +58,31 @@ def _setting(task: Mapping, fmu_dir: str) -> tuple:
             tuple(task["parameters"]))
 
 
+def task_scenarios(task: Mapping, fmu_dir: str) -> tuple:
+    """The tracking scenario (with the sensor noise; the clean run sets its variance to 0) and the
+    load-step scenario of ``task``, on the FMUs in ``fmu_dir``: what both the fast path and the
+    reference path (:func:`.worker.run_task`) run.
+
+    Parameters
+    ----------
+    task : mapping
+        A task of :func:`.worker.run_task`.
+    fmu_dir : str
+        Folder of the FMUs.
+    """
+    from ...simulation.scenarios import Scenario
+
+    params = {f"plant.{name}": value for name, value in task["parameters"].items()}
+    tracking = Scenario(controller=task["controller"], trajectory=task["trajectory"],
+                        max_acceleration=task["max_acceleration"], size=task["size"],
+                        noise_variance=task["noise_variance"], seed=task["noise_seed"],
+                        params=params, fmu_dir=fmu_dir)
+    load = Scenario(controller=task["controller"], trajectory="hold", noise_variance=0.0,
+                    load_mass=task["load_mass"], load_time=task["load_time"],
+                    stop_time=task["load_stop_time"], params=params, fmu_dir=fmu_dir)
+    return tracking, load
+
+
 class _Prepared:
     """The system, the parameters of its tracking and load-step runs, and the metrics' columns."""
 
@@ -65,28 +90,21 @@ class _Prepared:
         from orchestration.rerun import RerunnableSystem
         from orthoglide_control.sampling import SAMPLE_TIME
 
-        from ...simulation.scenarios import Scenario, build_system, reference_trajectory
+        from ...simulation.scenarios import build_system, reference_trajectory
 
-        params = {f"plant.{name}": value for name, value in task["parameters"].items()}
-        tracking = Scenario(controller=task["controller"], trajectory=task["trajectory"],
-                            max_acceleration=task["max_acceleration"], size=task["size"],
-                            noise_variance=task["noise_variance"], seed=task["noise_seed"],
-                            params=params, fmu_dir=fmu_dir)
-        load = Scenario(controller=task["controller"], trajectory="hold", noise_variance=0.0,
-                        load_mass=task["load_mass"], load_time=task["load_time"],
-                        stop_time=task["load_stop_time"], params=params, fmu_dir=fmu_dir)
+        tracking, load = task_scenarios(task, fmu_dir)
         spec, self.tracking_stop = build_system(tracking)
         load_spec, self.load_stop = build_system(load)
-        self.tracking = {c.name: dict(c.parameters) for c in spec.components}
-        self.load = {c.name: dict(c.parameters) for c in load_spec.components}
-        if any(set(self.tracking[n]) != set(self.load[n]) for n in self.tracking):
+        tracking_values = {c.name: dict(c.parameters) for c in spec.components}
+        load_values = {c.name: dict(c.parameters) for c in load_spec.components}
+        if any(set(tracking_values[n]) != set(load_values[n]) for n in tracking_values):
             raise ValueError("the tracking and load-step runs set different parameters")
         traj = reference_trajectory(tracking)
         self.t_start, self.t_end = traj.start_delay, traj.end_time
         self.load_time = task["load_time"]
         self.system = RerunnableSystem(spec, SAMPLE_TIME, pool)
-        self.tracking_setup = self.system.setup(self.tracking, self.tracking_stop)
-        self.load_setup = self.system.setup(self.load, self.load_stop)
+        self.tracking_setup = self.system.setup(tracking_values, self.tracking_stop)
+        self.load_setup = self.system.setup(load_values, self.load_stop)
         column = self.system.column
         self.q_ref = [column(f"trajectory.q_ref_{i}") for i in (1, 2, 3)]
         self.q = [column(f"plant.q_{i}") for i in (1, 2, 3)]

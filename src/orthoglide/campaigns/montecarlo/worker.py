@@ -18,7 +18,7 @@ from typing import Mapping
 import pandas as pd
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from .fast_tasks import TaskTimes
+from .fast_tasks import TaskTimes, task_scenarios
 
 __all__ = ["run_task", "run_tasks", "run_packed", "FmuBundle"]
 
@@ -121,7 +121,7 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
     from ...analysis.load_step import load_step_metrics
     from ...analysis.table import run_metrics
     from ...simulation.runner import run_scenario
-    from ...simulation.scenarios import Scenario, reference_trajectory
+    from ...simulation.scenarios import reference_trajectory
     from .environment import environment_mismatch
 
     stage, runs = "environment", 0
@@ -135,14 +135,7 @@ def run_task(bundle: Mapping[str, bytes] | None, digest: str | None, task: Mappi
             fmu_dir = _worker_fmu_dir(bundle, digest)
         else:
             fmu_dir = _installed_fmu_dir(digest) if digest is not None else task["fmu_dir"]
-        params = {f"plant.{name}": value for name, value in task["parameters"].items()}
-        tracking = Scenario(controller=task["controller"], trajectory=task["trajectory"],
-                            max_acceleration=task["max_acceleration"], size=task["size"],
-                            noise_variance=task["noise_variance"], seed=task["noise_seed"],
-                            params=params, fmu_dir=fmu_dir)
-        load = Scenario(controller=task["controller"], trajectory="hold", noise_variance=0.0,
-                        load_mass=task["load_mass"], load_time=task["load_time"],
-                        stop_time=task["load_stop_time"], params=params, fmu_dir=fmu_dir)
+        tracking, load = task_scenarios(task, fmu_dir)
         results = {}
         for stage, scenario in (("tracking with noise", tracking),
                                 ("tracking without noise", tracking.replace(noise_variance=0.0)),
